@@ -1,0 +1,75 @@
+//! `lumo`: the command-line tool. It only wires lumo-core, lumo-io and
+//! lumo-cpu together; every formula lives in lumo-core.
+
+mod bench;
+mod env;
+mod furnace;
+mod info;
+mod render;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "lumo",
+    version,
+    about = "Physically based image-based lighting: render, inspect and verify."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene (default: the built-in `spheres` test scene on the built-in sky).
+    Render(render::RenderArgs),
+    /// White-furnace table: energy reflected by every preset, roughness and BRDF model.
+    Furnace(furnace::FurnaceArgs),
+    /// Statistics of an environment map.
+    Info(info::InfoArgs),
+    /// Benchmark the CPU renderer.
+    Bench(bench::BenchArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(
+                e.kind(),
+                ErrorKind::DisplayHelp
+                    | ErrorKind::DisplayVersion
+                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            ) {
+                let _ = e.print();
+                return if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+                    ExitCode::from(2)
+                } else {
+                    ExitCode::SUCCESS
+                };
+            }
+            // One clear line, not clap's multi-line usage block.
+            let text = e.render().to_string();
+            let first = text.lines().next().unwrap_or("error: bad arguments");
+            let first = first.strip_prefix("error: ").unwrap_or(first);
+            eprintln!("lumo: error: {first} (see lumo --help)");
+            return ExitCode::from(2);
+        }
+    };
+    let result = match cli.command {
+        Command::Render(a) => render::run(a),
+        Command::Furnace(a) => furnace::run(a),
+        Command::Info(a) => info::run(a),
+        Command::Bench(a) => bench::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(msg) => {
+            eprintln!("lumo: error: {msg}");
+            ExitCode::FAILURE
+        }
+    }
+}

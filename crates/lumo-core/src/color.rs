@@ -1,0 +1,71 @@
+//! Colour: linear Rec.709/sRGB-primaries RGB throughout, luminance, and the
+//! exact piecewise sRGB transfer function (IEC 61966-2-1), used only at the
+//! very last step of display output.
+
+use glam::Vec3;
+
+/// Rec.709 luminance weights (ITU-R BT.709, the Y row of the sRGB→XYZ matrix).
+pub const LUMINANCE_WEIGHTS: Vec3 = Vec3::new(0.2126, 0.7152, 0.0722);
+
+/// Relative luminance Y of a linear Rec.709 colour.
+#[inline]
+pub fn luminance(c: Vec3) -> f32 {
+    c.dot(LUMINANCE_WEIGHTS)
+}
+
+/// sRGB encode of one linear channel: 12.92·x below 0.0031308, else
+/// 1.055·x^(1/2.4) − 0.055 (IEC 61966-2-1). Input clamped to [0, 1].
+#[inline]
+pub fn srgb_encode(linear: f32) -> f32 {
+    let x = linear.clamp(0.0, 1.0);
+    if x <= 0.003_130_8 {
+        12.92 * x
+    } else {
+        1.055 * x.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// sRGB decode of one encoded channel, the exact inverse of [`srgb_encode`]
+/// (threshold 0.04045 = 12.92 · 0.0031308).
+#[inline]
+pub fn srgb_decode(encoded: f32) -> f32 {
+    let x = encoded.clamp(0.0, 1.0);
+    if x <= 0.040_45 {
+        x / 12.92
+    } else {
+        ((x + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// Encode a linear colour to 8-bit sRGB, rounding to nearest.
+#[inline]
+pub fn to_srgb8(c: Vec3) -> [u8; 3] {
+    let q = |v: f32| (srgb_encode(v) * 255.0 + 0.5).floor() as u8;
+    [q(c.x), q(c.y), q(c.z)]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn srgb_round_trip_and_known_values() {
+        for i in 0..=1000 {
+            let x = i as f32 / 1000.0;
+            assert!((srgb_decode(srgb_encode(x)) - x).abs() < 1e-5, "{x}");
+        }
+        // 18 % grey encodes to 0.4613 (118/255); 0.5 encoded decodes to 0.2140.
+        assert!((srgb_encode(0.18) - 0.4613).abs() < 1e-3);
+        assert!((srgb_decode(0.5) - 0.2140).abs() < 1e-3);
+        // The two pieces meet: continuity at the threshold.
+        let t = 0.003_130_8_f32;
+        assert!((12.92 * t - (1.055 * t.powf(1.0 / 2.4) - 0.055)).abs() < 1e-6);
+        assert_eq!(to_srgb8(Vec3::ONE), [255, 255, 255]);
+        assert_eq!(to_srgb8(Vec3::ZERO), [0, 0, 0]);
+    }
+
+    #[test]
+    fn luminance_of_white_is_one() {
+        assert!((luminance(Vec3::ONE) - 1.0).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,257 @@
+//! Cube maps: six square faces in Vulkan/KTX2 order (+X, −X, +Y, −Y, +Z, −Z)
+//! with the Vulkan face coordinate table (spec §16.5.4 "Cube Map Face
+//! Selection"): for the major axis ma and face coordinates (sc, tc),
+//! s = ½(sc/|ma| + 1), t = ½(tc/|ma| + 1), t growing down the face image.
+//!
+//! | face | ma | sc | tc |
+//! |------|----|----|----|
+//! | +X   | +x | −z | −y |
+//! | −X   | −x | +z | −y |
+//! | +Y   | +y | +x | +z |
+//! | −Y   | −y | +x | −z |
+//! | +Z   | +z | +x | −y |
+//! | −Z   | −z | −x | −y |
+//!
+//! Bilinear lookups are seamless: a tap that falls off a face is re-projected
+//! onto the neighbouring face through its 3-D direction.
+
+use super::equirect::Equirect;
+use glam::{Vec2, Vec3};
+
+/// Face indices in Vulkan/KTX2 order.
+pub const FACE_POS_X: usize = 0;
+pub const FACE_NEG_X: usize = 1;
+pub const FACE_POS_Y: usize = 2;
+pub const FACE_NEG_Y: usize = 3;
+pub const FACE_POS_Z: usize = 4;
+pub const FACE_NEG_Z: usize = 5;
+
+/// Unit-less direction through face coordinates (sc, tc) ∈ [−1, 1]² (values
+/// beyond ±1 extend the face plane, used for seamless taps).
+#[inline]
+pub fn face_dir(face: usize, sc: f32, tc: f32) -> Vec3 {
+    match face {
+        FACE_POS_X => Vec3::new(1.0, -tc, -sc),
+        FACE_NEG_X => Vec3::new(-1.0, -tc, sc),
+        FACE_POS_Y => Vec3::new(sc, 1.0, tc),
+        FACE_NEG_Y => Vec3::new(sc, -1.0, -tc),
+        FACE_POS_Z => Vec3::new(sc, -tc, 1.0),
+        _ => Vec3::new(-sc, -tc, -1.0),
+    }
+}
+
+/// Direction → (face, (s, t) ∈ [0, 1]²).
+#[inline]
+pub fn dir_to_face(d: Vec3) -> (usize, Vec2) {
+    let a = d.abs();
+    let (face, ma, sc, tc) = if a.x >= a.y && a.x >= a.z {
+        if d.x >= 0.0 {
+            (FACE_POS_X, a.x, -d.z, -d.y)
+        } else {
+            (FACE_NEG_X, a.x, d.z, -d.y)
+        }
+    } else if a.y >= a.z {
+        if d.y >= 0.0 {
+            (FACE_POS_Y, a.y, d.x, d.z)
+        } else {
+            (FACE_NEG_Y, a.y, d.x, -d.z)
+        }
+    } else if d.z >= 0.0 {
+        (FACE_POS_Z, a.z, d.x, -d.y)
+    } else {
+        (FACE_NEG_Z, a.z, -d.x, -d.y)
+    };
+    let inv = 1.0 / ma.max(1e-30);
+    (face, Vec2::new(0.5 * (sc * inv + 1.0), 0.5 * (tc * inv + 1.0)))
+}
+
+/// One mip level: six `size`×`size` faces, row-major, row 0 at t = 0.
+///
+/// Each face is also kept with a one-texel border copied from its
+/// neighbours (the seamless re-projection below), so that every bilinear
+/// lookup reads four texels of one array — at coarse levels, where faces
+/// are a few texels wide, nearly every lookup touches an edge.
+#[derive(Clone, Debug)]
+pub struct CubeLevel {
+    pub size: usize,
+    pub faces: [Vec<Vec3>; 6],
+    padded: [Vec<Vec3>; 6],
+}
+
+impl CubeLevel {
+    /// A level from its six faces (each `size`²).
+    pub fn new(size: usize, faces: [Vec<Vec3>; 6]) -> Self {
+        let mut level = CubeLevel {
+            size,
+            faces,
+            padded: Default::default(),
+        };
+        let p = size + 2;
+        level.padded = std::array::from_fn(|f| {
+            let mut out = Vec::with_capacity(p * p);
+            for y in -1..=size as i32 {
+                for x in -1..=size as i32 {
+                    out.push(level.texel_seamless(f, x, y));
+                }
+            }
+            out
+        });
+        level
+    }
+
+    #[inline]
+    fn texel(&self, face: usize, x: usize, y: usize) -> Vec3 {
+        self.faces[face][y * self.size + x]
+    }
+
+    /// Texel at integer coordinates that may lie one texel off the face:
+    /// re-projected to the neighbouring face through the 3-D direction of
+    /// its centre on the extended face plane (seamless filtering).
+    fn texel_seamless(&self, face: usize, x: i32, y: i32) -> Vec3 {
+        let n = self.size as i32;
+        if x >= 0 && x < n && y >= 0 && y < n {
+            return self.texel(face, x as usize, y as usize);
+        }
+        let sc = (x as f32 + 0.5) / n as f32 * 2.0 - 1.0;
+        let tc = (y as f32 + 0.5) / n as f32 * 2.0 - 1.0;
+        let (f2, st) = dir_to_face(face_dir(face, sc, tc));
+        let xi = ((st.x * n as f32) as i32).clamp(0, n - 1);
+        let yi = ((st.y * n as f32) as i32).clamp(0, n - 1);
+        self.texel(f2, xi as usize, yi as usize)
+    }
+
+    /// Seamless bilinear lookup in direction `d`.
+    #[inline]
+    pub fn bilinear(&self, d: Vec3) -> Vec3 {
+        let (face, st) = dir_to_face(d);
+        self.bilinear_face(face, st)
+    }
+
+    /// Seamless bilinear lookup at face coordinates (s, t) ∈ [0, 1]²;
+    /// texel (x, y) sits at ((x + ½)/n, (y + ½)/n).
+    #[inline]
+    pub fn bilinear_face(&self, face: usize, st: Vec2) -> Vec3 {
+        let n = self.size as f32;
+        let fx = (st.x * n - 0.5).clamp(-1.0, n - 1.0);
+        let fy = (st.y * n - 0.5).clamp(-1.0, n - 1.0);
+        let x0 = crate::math::floor_fast(fx);
+        let y0 = crate::math::floor_fast(fy);
+        let tx = fx - x0;
+        let ty = fy - y0;
+        // Padded index of texel (x0, y0) is (x0 + 1, y0 + 1); x0 ∈ [−1, n−1].
+        let p = self.size + 2;
+        let (x, y) = ((x0 as i32 + 1) as usize, (y0 as i32 + 1) as usize);
+        let img = &self.padded[face];
+        let i = y * p + x;
+        let (a, b, c, e) = (img[i], img[i + 1], img[i + p], img[i + p + 1]);
+        (a * (1.0 - tx) + b * tx) * (1.0 - ty) + (c * (1.0 - tx) + e * tx) * ty
+    }
+}
+
+/// A cube map with a full mip chain (level 0 the finest, down to 1×1).
+#[derive(Clone, Debug)]
+pub struct CubeMap {
+    pub levels: Vec<CubeLevel>,
+}
+
+/// Sub-samples per axis per cube texel when resampling an equirect: 4×4
+/// stratified bilinear taps box-filter the texel's footprint, enough because
+/// a face of W/4 matches the equirect's texel density at the equator and the
+/// equirect is denser (never sparser) everywhere else.
+pub const EQUIRECT_TO_CUBE_SUBSAMPLES: usize = 4;
+
+impl CubeMap {
+    /// Resample an equirect onto a `size`² cube (box filter over each cube
+    /// texel's footprint) and build the mip chain.
+    pub fn from_equirect(eq: &Equirect, size: usize) -> Self {
+        let size = size.max(1);
+        let k = EQUIRECT_TO_CUBE_SUBSAMPLES;
+        let face = |f: usize| -> Vec<Vec3> {
+            let mut out = Vec::with_capacity(size * size);
+            for y in 0..size {
+                for x in 0..size {
+                    let mut acc = Vec3::ZERO;
+                    for j in 0..k {
+                        for i in 0..k {
+                            let s = (x as f32 + (i as f32 + 0.5) / k as f32) / size as f32;
+                            let t = (y as f32 + (j as f32 + 0.5) / k as f32) / size as f32;
+                            let d = face_dir(f, 2.0 * s - 1.0, 2.0 * t - 1.0).normalize();
+                            acc += eq.lookup(d);
+                        }
+                    }
+                    out.push(acc / (k * k) as f32);
+                }
+            }
+            out
+        };
+        let level0 = CubeLevel::new(size, [face(0), face(1), face(2), face(3), face(4), face(5)]);
+        Self::with_mips(level0)
+    }
+
+    /// Build the box-filtered mip chain below `level0`: each texel is the
+    /// mean of the 2×2 texels it covers (odd sizes round down, as GPUs do).
+    pub fn with_mips(level0: CubeLevel) -> Self {
+        let mut levels = vec![level0];
+        while levels.last().is_some_and(|l| l.size > 1) {
+            let prev = levels.last().expect("non-empty");
+            let n = (prev.size / 2).max(1);
+            let faces = std::array::from_fn(|f| {
+                let mut out = Vec::with_capacity(n * n);
+                for y in 0..n {
+                    for x in 0..n {
+                        let x0 = (2 * x).min(prev.size - 1);
+                        let y0 = (2 * y).min(prev.size - 1);
+                        let x1 = (2 * x + 1).min(prev.size - 1);
+                        let y1 = (2 * y + 1).min(prev.size - 1);
+                        out.push(
+                            (prev.texel(f, x0, y0)
+                                + prev.texel(f, x1, y0)
+                                + prev.texel(f, x0, y1)
+                                + prev.texel(f, x1, y1))
+                                * 0.25,
+                        );
+                    }
+                }
+                out
+            });
+            levels.push(CubeLevel::new(n, faces));
+        }
+        CubeMap { levels }
+    }
+
+    pub fn size(&self) -> usize {
+        self.levels[0].size
+    }
+
+    pub fn mip_count(&self) -> usize {
+        self.levels.len()
+    }
+
+    /// Solid angle of a level-0 texel, averaged over the sphere: 4π/(6 n²).
+    pub fn texel_solid_angle(&self) -> f32 {
+        let n = self.size() as f32;
+        4.0 * std::f32::consts::PI / (6.0 * n * n)
+    }
+
+    /// Seamless bilinear lookup at an integer level.
+    #[inline]
+    pub fn bilinear(&self, d: Vec3, level: usize) -> Vec3 {
+        self.levels[level.min(self.levels.len() - 1)].bilinear(d)
+    }
+
+    /// Seamless trilinear lookup at a fractional level of detail.
+    #[inline]
+    pub fn trilinear(&self, d: Vec3, lod: f32) -> Vec3 {
+        let max = (self.levels.len() - 1) as f32;
+        let lod = lod.clamp(0.0, max);
+        let l0 = crate::math::floor_fast(lod);
+        let t = lod - l0;
+        let (face, st) = dir_to_face(d);
+        let a = self.levels[l0 as usize].bilinear_face(face, st);
+        if t <= 0.0 {
+            return a;
+        }
+        let b = self.levels[l0 as usize + 1].bilinear_face(face, st);
+        a * (1.0 - t) + b * t
+    }
+}

@@ -1,0 +1,99 @@
+//! Equirectangular (latitude-longitude) maps and the direction convention.
+//!
+//! Convention (held by tests): +Y up, right-handed. A unit direction d maps to
+//!
+//! ```text
+//!   u = 0.5 + atan2(d.x, −d.z) / (2π),   v = acos(d.y) / π
+//! ```
+//!
+//! v = 0 is the top row (zenith) and the image centre (u, v) = (½, ½) is −Z;
+//! u grows towards +X. Texel (x, y) sits at ((x + ½)/W, (y + ½)/H), exactly
+//! where a GPU sampler puts it; lookups are bilinear, wrapping in u and
+//! clamped in v.
+
+use crate::image::Image;
+use crate::math::{acos_fast, atan2_fast, floor_fast};
+use glam::{Vec2, Vec3};
+use std::f32::consts::{PI, TAU};
+
+/// Direction → (u, v) in [0, 1]².
+#[inline]
+pub fn dir_to_uv(d: Vec3) -> Vec2 {
+    // Fast atan2/acos (1e-5 rad, `math`): this runs for every lookup.
+    let u = 0.5 + atan2_fast(d.x, -d.z) / TAU;
+    let v = acos_fast(d.y) / PI;
+    Vec2::new(u, v)
+}
+
+/// (u, v) → unit direction, the inverse of [`dir_to_uv`].
+#[inline]
+pub fn uv_to_dir(uv: Vec2) -> Vec3 {
+    let phi = (uv.x - 0.5) * TAU;
+    let theta = uv.y * PI;
+    let s = theta.sin();
+    Vec3::new(s * phi.sin(), theta.cos(), -s * phi.cos())
+}
+
+/// An equirectangular radiance map.
+#[derive(Clone, Debug)]
+pub struct Equirect {
+    pub image: Image,
+}
+
+impl Equirect {
+    pub fn new(image: Image) -> Self {
+        Equirect { image }
+    }
+
+    pub fn width(&self) -> usize {
+        self.image.width
+    }
+
+    pub fn height(&self) -> usize {
+        self.image.height
+    }
+
+    /// Bilinear lookup at (u, v), wrapping in u, clamped in v.
+    #[inline]
+    pub fn bilinear(&self, uv: Vec2) -> Vec3 {
+        let (w, h) = (self.image.width, self.image.height);
+        let fx = uv.x * w as f32 - 0.5;
+        let fy = (uv.y * h as f32 - 0.5).clamp(0.0, (h - 1) as f32);
+        let x0 = floor_fast(fx);
+        let tx = fx - x0;
+        let y0 = floor_fast(fy);
+        let ty = fy - y0;
+        // u ∈ [0, 1] puts x0 in [−1, W−1]: wrap with a compare, not a division.
+        let xi = x0 as i64;
+        let xi0 = if xi < 0 {
+            (xi + w as i64).max(0) as usize
+        } else if xi >= w as i64 {
+            (xi as usize) % w
+        } else {
+            xi as usize
+        };
+        let xi1 = if xi0 + 1 == w { 0 } else { xi0 + 1 };
+        let yi0 = y0 as usize;
+        let yi1 = (yi0 + 1).min(h - 1);
+        let p = &self.image.pixels;
+        let r0 = yi0 * w;
+        let r1 = yi1 * w;
+        let top = p[r0 + xi0] * (1.0 - tx) + p[r0 + xi1] * tx;
+        let bottom = p[r1 + xi0] * (1.0 - tx) + p[r1 + xi1] * tx;
+        top * (1.0 - ty) + bottom * ty
+    }
+
+    /// Bilinear radiance in direction `d` (environment space).
+    #[inline]
+    pub fn lookup(&self, d: Vec3) -> Vec3 {
+        self.bilinear(dir_to_uv(d))
+    }
+
+    /// Solid angle of texel row `y`: (2π/W)·(cos θ₀ − cos θ₁).
+    pub fn texel_solid_angle(&self, y: usize) -> f32 {
+        let h = self.image.height as f32;
+        let t0 = y as f32 / h * PI;
+        let t1 = (y + 1) as f32 / h * PI;
+        TAU / self.image.width as f32 * (t0.cos() - t1.cos())
+    }
+}

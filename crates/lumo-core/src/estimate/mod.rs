@@ -1,0 +1,75 @@
+//! Estimators of the radiance reflected towards the viewer at one surface
+//! point lit by the environment (no occlusion between objects, as in the
+//! real-time modes):
+//!
+//! ```text
+//!   L_o(v) = c F_c(n·v) L(r)  +  ∫_Ω f(v, l) L(l) (n·l) dl
+//! ```
+//!
+//! (the first term the clear coat's mirror, r = reflect(v, n)).
+//!
+//! - [`mc`]: the lecture's algorithm — separate diffuse and specular sample
+//!   sets, optionally with filtered (mip) lookups.
+//! - [`reference`]: the converged ground truth — one-sample multiple
+//!   importance sampling of the BRDF and the environment (Veach 1997).
+
+pub mod mc;
+pub mod reference;
+
+use crate::environment::Environment;
+use crate::material::SurfacePoint;
+use crate::sampling::{reflect, Frame};
+use glam::Vec3;
+
+/// Which estimator a render uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Mode {
+    #[default]
+    Mc,
+    Reference,
+}
+
+impl std::str::FromStr for Mode {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "mc" => Ok(Mode::Mc),
+            "reference" => Ok(Mode::Reference),
+            _ => Err(format!("unknown mode '{s}' (expected mc or reference)")),
+        }
+    }
+}
+
+/// The shading frame at a hit: normal frame and the view direction in it.
+#[derive(Clone, Copy, Debug)]
+pub struct ShadingFrame {
+    pub frame: Frame,
+    /// Unit direction towards the viewer, local (z = n).
+    pub v: Vec3,
+}
+
+impl ShadingFrame {
+    /// `n` unit normal, `wo` unit direction towards the viewer (world).
+    /// A view below the horizon (possible only through interpolation) is
+    /// pulled up to n·v = MIN_DOT so estimators stay finite.
+    pub fn new(n: Vec3, wo: Vec3) -> Self {
+        let frame = Frame::new(n);
+        let mut v = frame.to_local(wo);
+        if v.z < crate::brdf::MIN_DOT {
+            v.z = crate::brdf::MIN_DOT;
+            v = v.normalize();
+        }
+        ShadingFrame { frame, v }
+    }
+}
+
+/// The coat's mirror term c F_c(n·v) L(reflect(v, n)): a delta lobe, so one
+/// exact lookup is its exact integral.
+#[inline]
+pub fn coat_mirror(env: &Environment, sp: &SurfacePoint, sf: &ShadingFrame) -> Vec3 {
+    if sp.clearcoat <= 0.0 {
+        return Vec3::ZERO;
+    }
+    let r = reflect(sf.v, Vec3::Z);
+    env.radiance(sf.frame.to_world(r)) * sp.coat_reflectance(sf.v.z)
+}

@@ -1,0 +1,110 @@
+//! The reference estimator: converged ground truth of the same lighting.
+//!
+//! One-sample multiple importance sampling (Veach 1997, §9.2.4) with the
+//! balance heuristic: each sample picks the BRDF strategy or the environment
+//! strategy with probability ½ and is weighted by the mixture density
+//!
+//! ```text
+//!   ⟨L⟩ = f(v, l) L(l) (n·l) / (½ p_brdf(l) + ½ p_env(l))
+//! ```
+//!
+//! which is unbiased wherever either pdf is positive where the integrand is
+//! (the BRDF strategy covers the whole hemisphere through its diffuse or
+//! VNDF lobes; the environment strategy the whole sphere where L > 0).
+//! BRDF sampling mixes a cosine-weighted diffuse lobe and the specular lobe
+//! (GGX: visible normals, Heitz 2018; Beckmann/Blinn-Phong: D(h)(n·h)),
+//! chosen in proportion to their approximate reflectances. The coat's mirror
+//! is added exactly. Radiance comes from the full-resolution bilinear
+//! equirect (never a mip), so only noise separates it from the integral.
+
+use super::{coat_mirror, ShadingFrame};
+use crate::brdf::Distribution;
+use crate::environment::Environment;
+use crate::material::SurfacePoint;
+use crate::sampling::{
+    cosine_hemisphere, cosine_hemisphere_pdf, ggx_vndf_pdf, ggx_vndf_sample, half_to_light_pdf, reflect, Rng,
+};
+use glam::Vec3;
+
+/// Probability of choosing the specular lobe in BRDF sampling.
+#[inline]
+fn specular_probability(sp: &SurfacePoint, n_dot_v: f32) -> f32 {
+    let (d, s) = sp.lobe_weights(n_dot_v);
+    if d + s <= 0.0 {
+        0.5
+    } else {
+        s / (d + s)
+    }
+}
+
+/// pdf (solid angle, local frame) of BRDF sampling for direction l.
+#[inline]
+pub fn brdf_pdf(sp: &SurfacePoint, v: Vec3, l: Vec3) -> f32 {
+    if l.z <= 0.0 {
+        return 0.0;
+    }
+    let ps = specular_probability(sp, v.z);
+    let h = (v + l).normalize();
+    let v_dot_h = v.dot(h);
+    let spec = if v_dot_h > 0.0 {
+        let pdf_h = match sp.distribution {
+            Distribution::Ggx => ggx_vndf_pdf(v, h, sp.alpha),
+            _ => sp.half_pdf(h.z),
+        };
+        half_to_light_pdf(pdf_h, v_dot_h)
+    } else {
+        0.0
+    };
+    ps * spec + (1.0 - ps) * cosine_hemisphere_pdf(l.z)
+}
+
+/// Draw l from the BRDF mixture (local frame); `None` when below the horizon.
+#[inline]
+pub fn brdf_sample(sp: &SurfacePoint, v: Vec3, rng: &mut Rng) -> Option<Vec3> {
+    let ps = specular_probability(sp, v.z);
+    let choose = rng.next_f32();
+    let u = rng.next_vec2();
+    let l = if choose < ps {
+        let h = match sp.distribution {
+            Distribution::Ggx => ggx_vndf_sample(u, v, sp.alpha).dir,
+            _ => sp.sample_half(u).dir,
+        };
+        reflect(v, h)
+    } else {
+        cosine_hemisphere(u).dir
+    };
+    (l.z > 0.0).then_some(l)
+}
+
+/// One reference sample at a shading point (the coat's exact mirror term
+/// included, so the mean of samples is the full reflected radiance).
+pub fn sample(env: &Environment, sp: &SurfacePoint, sf: &ShadingFrame, rng: &mut Rng) -> Vec3 {
+    let use_env = env.sampler.is_valid() && rng.next_f32() < 0.5;
+    let p_env_choice = if env.sampler.is_valid() { 0.5 } else { 0.0 };
+    let l_world;
+    let l_local;
+    if use_env {
+        let (d, _) = env.sample(rng.next_vec2());
+        l_world = d;
+        l_local = sf.frame.to_local(d);
+    } else {
+        match brdf_sample(sp, sf.v, rng) {
+            Some(l) => {
+                l_local = l;
+                l_world = sf.frame.to_world(l);
+            }
+            None => return coat_mirror(env, sp, sf),
+        }
+    }
+    let mut result = coat_mirror(env, sp, sf);
+    if l_local.z > 0.0 {
+        let f = sp.eval(sf.v, l_local);
+        if f != Vec3::ZERO {
+            let pdf = (1.0 - p_env_choice) * brdf_pdf(sp, sf.v, l_local) + p_env_choice * env.pdf(l_world);
+            if pdf > 0.0 {
+                result += f * env.radiance(l_world) * (l_local.z / pdf);
+            }
+        }
+    }
+    result
+}

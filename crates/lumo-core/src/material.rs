@@ -1,0 +1,336 @@
+//! Materials: the metallic-roughness model with a dielectric specular
+//! strength, and the lecture's layered clear coat.
+//!
+//! Parameters: `base_color` (linear), `metallic`, perceptual `roughness`
+//! with GGX `alpha = roughness²` — the lecture's "roughness m" is alpha —,
+//! dielectric `f0` (0.04 by default, i.e. IOR 1.5), `specular` the strength
+//! of the dielectric specular lobe (glTF KHR_materials_specular; 0 leaves a
+//! pure Lambertian). Metals have no diffuse term; their F0 is `base_color`.
+//!
+//! Base BRDF (glTF 2.0 appendix B, with KHR_materials_specular):
+//!
+//! ```text
+//!   F_d = Schlick(f0, v·h),  F_m = Schlick(base_color, v·h)
+//!   f_base = (1 − metallic) [ (1 − s·max(F_d)) f_diffuse + s F_d f_spec ]
+//!          + metallic F_m f_spec,          f_spec = D G / (4 n·l n·v)
+//! ```
+//!
+//! Layered coat (the lecture's task 3), energy bookkeeping: the coat is a
+//! thin, fully transparent film whose only interaction is a perfect mirror
+//! reflection of weight c·F_c(n·v), F_c Schlick with F0 = 0.04. What it does
+//! not reflect, 1 − c·F_c(n·v), reaches the layer below: there a white,
+//! semi-transparent Lambertian layer of opacity m (m = white opacity × coat
+//! mask) scatters m of it back with albedo 1, and lets 1 − m through to the
+//! base. Reflected energy is therefore
+//!
+//! ```text
+//!   E = c F_c + (1 − c F_c) [ m · 1 + (1 − m) E_base ]  ≤ 1  whenever E_base ≤ 1,
+//! ```
+//!
+//! as glTF's KHR_materials_clearcoat attenuates the base by 1 − c F_c(n·v).
+
+use crate::brdf::distribution::{d_beckmann, d_blinn_phong, d_ggx};
+use crate::brdf::fresnel::{f_schlick, f_schlick_scalar};
+use crate::brdf::shadowing::{g_cook_torrance, g_schlick_ggx, g_smith_correlated, g_smith_separable, g_tri_ace};
+use crate::brdf::{clamp_dot, diffuse, BrdfModel, Diffuse, Distribution, Shadowing, MIN_ALPHA};
+use crate::mask::Mask;
+use crate::sampling::{beckmann_sample_half, blinn_phong_sample_half, ggx_sample_half, DirSample};
+use glam::{Vec2, Vec3};
+use std::f32::consts::FRAC_1_PI;
+
+/// Default dielectric F0 (IOR 1.5).
+pub const DIELECTRIC_F0: f32 = 0.04;
+/// The clear coat's F0 (the lecture's 0.04).
+pub const CLEARCOAT_F0: f32 = 0.04;
+
+/// A material as the scene describes it (masks not yet evaluated).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    pub base_color: Vec3,
+    pub metallic: f32,
+    /// Perceptual roughness; alpha = roughness².
+    pub roughness: f32,
+    pub f0: Vec3,
+    pub specular: f32,
+    /// Overrides the BRDF model's shadowing term.
+    pub shadowing: Option<Shadowing>,
+    /// Multiplies `roughness` at each point (glTF's roughness texture rule).
+    pub roughness_mask: Option<Mask>,
+    /// Clear-coat weight c in [0, 1] (0: no coat).
+    pub clearcoat: f32,
+    pub clearcoat_f0: f32,
+    /// Opacity of the white layer under the coat where the mask is 1.
+    pub clearcoat_white: f32,
+    /// Where the white layer is (1) or is not (0); absent = nowhere.
+    pub clearcoat_mask: Option<Mask>,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Material {
+            base_color: Vec3::splat(0.8),
+            metallic: 0.0,
+            roughness: 0.5,
+            f0: Vec3::splat(DIELECTRIC_F0),
+            specular: 1.0,
+            shadowing: None,
+            roughness_mask: None,
+            clearcoat: 0.0,
+            clearcoat_f0: CLEARCOAT_F0,
+            clearcoat_white: 0.5,
+            clearcoat_mask: None,
+        }
+    }
+}
+
+/// The lecture's eight materials. Metal F0 (linear RGB) from Real-Time
+/// Rendering 4th ed., Table 9.2 (after Hoffman 2015, "Physics and Math of
+/// Shading"): iron (0.562, 0.565, 0.578), copper (0.955, 0.638, 0.538), gold
+/// (1.000, 0.782, 0.344), aluminium (0.913, 0.922, 0.924), silver (0.972,
+/// 0.960, 0.915). Plastics: F0 0.04 (same table: plastics/glass 0.04–0.05).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Preset {
+    RedPlastic,
+    GreenPlastic,
+    BluePlastic,
+    Iron,
+    Copper,
+    Gold,
+    Aluminium,
+    Silver,
+}
+
+impl Preset {
+    pub const ALL: [Preset; 8] = [
+        Preset::RedPlastic,
+        Preset::GreenPlastic,
+        Preset::BluePlastic,
+        Preset::Iron,
+        Preset::Copper,
+        Preset::Gold,
+        Preset::Aluminium,
+        Preset::Silver,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Preset::RedPlastic => "red-plastic",
+            Preset::GreenPlastic => "green-plastic",
+            Preset::BluePlastic => "blue-plastic",
+            Preset::Iron => "iron",
+            Preset::Copper => "copper",
+            Preset::Gold => "gold",
+            Preset::Aluminium => "aluminium",
+            Preset::Silver => "silver",
+        }
+    }
+
+    pub fn from_name(s: &str) -> Option<Preset> {
+        let s = if s == "aluminum" { "aluminium" } else { s };
+        Preset::ALL.into_iter().find(|p| p.name() == s)
+    }
+
+    /// The preset at perceptual roughness `roughness`.
+    pub fn material(self, roughness: f32) -> Material {
+        let (base, metallic) = match self {
+            Preset::RedPlastic => (Vec3::new(0.8, 0.05, 0.05), 0.0),
+            Preset::GreenPlastic => (Vec3::new(0.05, 0.8, 0.05), 0.0),
+            Preset::BluePlastic => (Vec3::new(0.05, 0.05, 0.8), 0.0),
+            Preset::Iron => (Vec3::new(0.562, 0.565, 0.578), 1.0),
+            Preset::Copper => (Vec3::new(0.955, 0.638, 0.538), 1.0),
+            Preset::Gold => (Vec3::new(1.000, 0.782, 0.344), 1.0),
+            Preset::Aluminium => (Vec3::new(0.913, 0.922, 0.924), 1.0),
+            Preset::Silver => (Vec3::new(0.972, 0.960, 0.915), 1.0),
+        };
+        Material {
+            base_color: base,
+            metallic,
+            roughness,
+            ..Material::default()
+        }
+    }
+}
+
+/// A material evaluated at one surface point (masks applied, model chosen):
+/// everything an estimator needs, in the shading frame (z = normal).
+#[derive(Clone, Copy, Debug)]
+pub struct SurfacePoint {
+    pub base_color: Vec3,
+    pub metallic: f32,
+    pub roughness: f32,
+    pub alpha: f32,
+    pub f0: Vec3,
+    pub specular: f32,
+    pub distribution: Distribution,
+    pub shadowing: Shadowing,
+    pub diffuse: Diffuse,
+    pub clearcoat: f32,
+    pub clearcoat_f0: f32,
+    /// Opacity m of the white layer at this point.
+    pub white: f32,
+}
+
+impl Material {
+    /// Whether [`Self::at`] reads its `uv` (a mask is present).
+    #[inline]
+    pub fn needs_uv(&self) -> bool {
+        self.roughness_mask.is_some() || (self.clearcoat > 0.0 && self.clearcoat_mask.is_some())
+    }
+
+    /// Evaluate masks at `uv` under `model`.
+    pub fn at(&self, uv: Vec2, model: BrdfModel) -> SurfacePoint {
+        let roughness = match &self.roughness_mask {
+            Some(m) => self.roughness * m.sample(uv),
+            None => self.roughness,
+        }
+        .clamp(0.0, 1.0);
+        let white = match &self.clearcoat_mask {
+            Some(m) if self.clearcoat > 0.0 => self.clearcoat_white * m.sample(uv),
+            _ => 0.0,
+        };
+        SurfacePoint {
+            base_color: self.base_color,
+            metallic: self.metallic.clamp(0.0, 1.0),
+            roughness,
+            alpha: (roughness * roughness).max(MIN_ALPHA),
+            f0: self.f0,
+            specular: self.specular.clamp(0.0, 1.0),
+            distribution: model.distribution(),
+            shadowing: self.shadowing.unwrap_or(model.shadowing()),
+            diffuse: model.diffuse(),
+            clearcoat: self.clearcoat.clamp(0.0, 1.0),
+            clearcoat_f0: self.clearcoat_f0,
+            white: white.clamp(0.0, 1.0),
+        }
+    }
+}
+
+impl SurfacePoint {
+    /// D(h).
+    #[inline]
+    pub fn d(&self, n_dot_h: f32) -> f32 {
+        match self.distribution {
+            Distribution::Ggx => d_ggx(n_dot_h, self.alpha),
+            Distribution::Beckmann => d_beckmann(n_dot_h, self.alpha),
+            Distribution::BlinnPhong => d_blinn_phong(n_dot_h, self.alpha),
+        }
+    }
+
+    /// G(v, l, h); zero when either direction is below the horizon.
+    #[inline]
+    pub fn g(&self, n_dot_h: f32, n_dot_v: f32, n_dot_l: f32, v_dot_h: f32) -> f32 {
+        if n_dot_v <= 0.0 || n_dot_l <= 0.0 {
+            return 0.0;
+        }
+        match self.shadowing {
+            Shadowing::CookTorrance => g_cook_torrance(n_dot_h, n_dot_v, n_dot_l, v_dot_h),
+            Shadowing::SmithSeparable => g_smith_separable(n_dot_v, n_dot_l, self.alpha),
+            Shadowing::SmithCorrelated => g_smith_correlated(n_dot_v, n_dot_l, self.alpha),
+            Shadowing::SchlickGgx => g_schlick_ggx(n_dot_v, n_dot_l, self.alpha),
+            Shadowing::TriAce => g_tri_ace(n_dot_v, n_dot_l),
+        }
+    }
+
+    /// Sample a half vector from D (pdf over half vectors: D(h)(n·h)).
+    #[inline]
+    pub fn sample_half(&self, u: Vec2) -> DirSample {
+        match self.distribution {
+            Distribution::Ggx => ggx_sample_half(u, self.alpha),
+            Distribution::Beckmann => beckmann_sample_half(u, self.alpha),
+            Distribution::BlinnPhong => blinn_phong_sample_half(u, self.alpha),
+        }
+    }
+
+    /// pdf of [`Self::sample_half`]: D(h)(n·h).
+    #[inline]
+    pub fn half_pdf(&self, n_dot_h: f32) -> f32 {
+        self.d(n_dot_h) * n_dot_h.max(0.0)
+    }
+
+    /// Fresnel weight of the specular lobe at v·h:
+    /// (1 − metallic) s F_d + metallic F_m.
+    #[inline]
+    pub fn specular_fresnel(&self, v_dot_h: f32) -> Vec3 {
+        let fd = f_schlick(self.f0, v_dot_h) * self.specular;
+        let fm = f_schlick(self.base_color, v_dot_h);
+        fd * (1.0 - self.metallic) + fm * self.metallic
+    }
+
+    /// Scale of the diffuse lobe at v·h: (1 − metallic)(1 − s·max(F_d)).
+    #[inline]
+    pub fn diffuse_scale(&self, v_dot_h: f32) -> f32 {
+        let fd = f_schlick(self.f0, v_dot_h) * self.specular;
+        (1.0 - self.metallic) * (1.0 - fd.max_element())
+    }
+
+    /// The diffuse BRDF value (without the Fresnel scale).
+    #[inline]
+    pub fn diffuse_brdf(&self, n_dot_v: f32, n_dot_l: f32, l_dot_h: f32) -> Vec3 {
+        match self.diffuse {
+            Diffuse::Lambert => diffuse::lambert(self.base_color),
+            Diffuse::DisneyRenormalized => {
+                diffuse::disney_renormalized(self.base_color, n_dot_v, n_dot_l, l_dot_h, self.roughness)
+            }
+        }
+    }
+
+    /// Weight of the coat's mirror reflection: c F_c(n·v).
+    #[inline]
+    pub fn coat_reflectance(&self, n_dot_v: f32) -> f32 {
+        self.clearcoat * f_schlick_scalar(self.clearcoat_f0, n_dot_v)
+    }
+
+    /// What the coat passes to the layers below: 1 − c F_c(n·v).
+    #[inline]
+    pub fn coat_transmittance(&self, n_dot_v: f32) -> f32 {
+        1.0 - self.coat_reflectance(n_dot_v)
+    }
+
+    /// The non-delta BRDF f(v, l) (local frame, z = n), coat attenuation and
+    /// white layer included; the coat's mirror is a delta lobe, handled by the
+    /// estimators as one exact lookup.
+    pub fn eval(&self, v: Vec3, l: Vec3) -> Vec3 {
+        let n_dot_v = v.z;
+        let n_dot_l = l.z;
+        if n_dot_v <= 0.0 || n_dot_l <= 0.0 {
+            return Vec3::ZERO;
+        }
+        let h = (v + l).normalize();
+        let v_dot_h = v.dot(h).max(0.0);
+        let n_dot_h = h.z.max(0.0);
+        let base = self.eval_diffuse_lobe(n_dot_v, n_dot_l, v_dot_h)
+            + self.eval_specular_lobe(n_dot_v, n_dot_l, n_dot_h, v_dot_h);
+        base * self.coat_transmittance(n_dot_v) * (1.0 - self.white)
+            + Vec3::splat(self.white * FRAC_1_PI * self.coat_transmittance(n_dot_v))
+    }
+
+    /// Diffuse part of the base: (1 − metallic)(1 − s max F_d) f_diffuse.
+    #[inline]
+    pub fn eval_diffuse_lobe(&self, n_dot_v: f32, n_dot_l: f32, v_dot_h: f32) -> Vec3 {
+        let scale = self.diffuse_scale(v_dot_h);
+        if scale <= 0.0 {
+            return Vec3::ZERO;
+        }
+        // l·h = v·h for the half vector of v and l.
+        self.diffuse_brdf(n_dot_v, n_dot_l, v_dot_h) * scale
+    }
+
+    /// Specular part of the base: F D G / (4 n·l n·v) with clamped denominators.
+    #[inline]
+    pub fn eval_specular_lobe(&self, n_dot_v: f32, n_dot_l: f32, n_dot_h: f32, v_dot_h: f32) -> Vec3 {
+        let g = self.g(n_dot_h, n_dot_v, n_dot_l, v_dot_h);
+        let d = self.d(n_dot_h);
+        self.specular_fresnel(v_dot_h) * (d * g / (4.0 * clamp_dot(n_dot_l) * clamp_dot(n_dot_v)))
+    }
+
+    /// Rough estimate of how much the diffuse (incl. white layer) and specular
+    /// lobes reflect towards v, for choosing a lobe when sampling.
+    pub fn lobe_weights(&self, n_dot_v: f32) -> (f32, f32) {
+        let t = self.coat_transmittance(n_dot_v);
+        let spec = crate::color::luminance(self.specular_fresnel(n_dot_v)) * (1.0 - self.white) * t;
+        let diff = (crate::color::luminance(self.base_color) * self.diffuse_scale(n_dot_v) * (1.0 - self.white)
+            + self.white)
+            * t;
+        (diff.max(0.0), spec.max(0.0))
+    }
+}

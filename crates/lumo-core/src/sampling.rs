@@ -1,0 +1,291 @@
+//! Sample patterns and warps. Every warp returns its direction together with
+//! its pdf (solid-angle measure unless stated), so estimators never guess.
+//!
+//! Local frames: z is the surface normal; [`Frame`] maps to world space.
+
+use crate::brdf::distribution::{blinn_phong_exponent, d_beckmann, d_blinn_phong, d_ggx};
+use crate::brdf::shadowing::g1_smith_ggx;
+use glam::{Vec2, Vec3};
+use std::f32::consts::{FRAC_1_PI, PI, TAU};
+
+/// Van der Corput radical inverse in base 2 (bit reversal), in [0, 1).
+#[inline]
+pub fn radical_inverse_base2(i: u32) -> f32 {
+    // 2^-32 keeps the result strictly below 1.
+    (i.reverse_bits() as f64 * (1.0 / 4_294_967_296.0)) as f32
+}
+
+/// Radical inverse of `i` in prime base `B` (Halton dimensions). The base
+/// is a constant so the digit loop divides by a constant (a multiply).
+#[inline]
+pub fn radical_inverse<const B: u32>(mut i: u32) -> f32 {
+    // Accumulate the reversed digits as an integer, then scale once.
+    let mut reversed: u64 = 0;
+    let mut scale: u64 = 1;
+    while i > 0 {
+        reversed = reversed * B as u64 + (i % B) as u64;
+        scale *= B as u64;
+        i /= B;
+    }
+    ((reversed as f64 / scale as f64) as f32).min(1.0 - f32::EPSILON)
+}
+
+/// The i-th of n Hammersley points: (i/n, Φ₂(i)), as the lecture gives it.
+#[inline]
+pub fn hammersley(i: u32, n: u32) -> Vec2 {
+    Vec2::new(i as f32 / n as f32, radical_inverse_base2(i))
+}
+
+/// Cranley-Patterson rotation: shift a point by `offset` modulo 1, which keeps
+/// a low-discrepancy set low-discrepancy while decorrelating pixels.
+#[inline]
+pub fn cranley_patterson(p: Vec2, offset: Vec2) -> Vec2 {
+    let w = |x: f32| {
+        let y = x - crate::math::floor_fast(x);
+        if y >= 1.0 {
+            0.0
+        } else {
+            y
+        }
+    };
+    Vec2::new(w(p.x + offset.x), w(p.y + offset.y))
+}
+
+/// A well-mixing 32-bit hash (Jarzynski & Olano 2020, "PCG hash").
+#[inline]
+pub fn pcg_hash(x: u32) -> u32 {
+    let state = x.wrapping_mul(747_796_405).wrapping_add(2_891_336_453);
+    let word = ((state >> ((state >> 28) + 4)) ^ state).wrapping_mul(277_803_737);
+    (word >> 22) ^ word
+}
+
+/// Map 32 random bits to [0, 1) with 24 bits of precision.
+#[inline]
+pub fn u32_to_unit(x: u32) -> f32 {
+    (x >> 8) as f32 * (1.0 / 16_777_216.0)
+}
+
+/// Per-pixel Cranley-Patterson offset for sample dimension pair `dim`,
+/// deterministic in (seed, pixel, dim) — the same image whatever the threads.
+#[inline]
+pub fn pixel_rotation(seed: u32, x: u32, y: u32, dim: u32) -> Vec2 {
+    let h = pcg_hash(seed ^ pcg_hash(x ^ pcg_hash(y ^ pcg_hash(dim))));
+    Vec2::new(u32_to_unit(h), u32_to_unit(pcg_hash(h)))
+}
+
+/// PCG32 (O'Neill 2014): small, fast, statistically solid; the reference
+/// estimator's independent random numbers.
+#[derive(Clone, Debug)]
+pub struct Rng {
+    state: u64,
+    inc: u64,
+}
+
+impl Rng {
+    pub fn new(seed: u64, stream: u64) -> Self {
+        let mut r = Rng {
+            state: 0,
+            inc: (stream << 1) | 1,
+        };
+        r.next_u32();
+        r.state = r.state.wrapping_add(seed);
+        r.next_u32();
+        r
+    }
+
+    #[inline]
+    pub fn next_u32(&mut self) -> u32 {
+        let old = self.state;
+        self.state = old.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(self.inc);
+        let xorshifted = (((old >> 18) ^ old) >> 27) as u32;
+        let rot = (old >> 59) as u32;
+        xorshifted.rotate_right(rot)
+    }
+
+    /// Uniform in [0, 1).
+    #[inline]
+    pub fn next_f32(&mut self) -> f32 {
+        u32_to_unit(self.next_u32())
+    }
+
+    #[inline]
+    pub fn next_vec2(&mut self) -> Vec2 {
+        Vec2::new(self.next_f32(), self.next_f32())
+    }
+}
+
+/// Orthonormal frame around a unit normal (Duff et al. 2017, "Building an
+/// Orthonormal Basis, Revisited": no branch-free singularity at n = −z).
+#[derive(Clone, Copy, Debug)]
+pub struct Frame {
+    pub t: Vec3,
+    pub b: Vec3,
+    pub n: Vec3,
+}
+
+impl Frame {
+    #[inline]
+    pub fn new(n: Vec3) -> Self {
+        let sign = 1.0f32.copysign(n.z);
+        let a = -1.0 / (sign + n.z);
+        let b = n.x * n.y * a;
+        let t = Vec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
+        let bb = Vec3::new(b, sign + n.y * n.y * a, -n.y);
+        Frame { t, b: bb, n }
+    }
+    #[inline]
+    pub fn to_world(&self, v: Vec3) -> Vec3 {
+        self.t * v.x + self.b * v.y + self.n * v.z
+    }
+    #[inline]
+    pub fn to_local(&self, v: Vec3) -> Vec3 {
+        Vec3::new(v.dot(self.t), v.dot(self.b), v.dot(self.n))
+    }
+}
+
+/// A sampled direction and its pdf.
+#[derive(Clone, Copy, Debug)]
+pub struct DirSample {
+    pub dir: Vec3,
+    pub pdf: f32,
+}
+
+/// Direction from spherical angles in a local frame (z up).
+#[inline]
+pub fn spherical_dir(cos_theta: f32, phi: f32) -> Vec3 {
+    let sin_theta = (1.0 - cos_theta * cos_theta).max(0.0).sqrt();
+    Vec3::new(sin_theta * phi.cos(), sin_theta * phi.sin(), cos_theta)
+}
+
+/// Uniform hemisphere, exactly the lecture's: φ = 2π u₁, cosθ = u₂;
+/// pdf = 1/(2π).
+#[inline]
+pub fn uniform_hemisphere(u: Vec2) -> DirSample {
+    DirSample {
+        dir: spherical_dir(u.y, TAU * u.x),
+        pdf: 1.0 / TAU,
+    }
+}
+
+/// Uniform sphere: cosθ = 1 − 2u₂; pdf = 1/(4π).
+#[inline]
+pub fn uniform_sphere(u: Vec2) -> DirSample {
+    DirSample {
+        dir: spherical_dir(1.0 - 2.0 * u.y, TAU * u.x),
+        pdf: 1.0 / (4.0 * PI),
+    }
+}
+
+/// Cosine-weighted hemisphere (Malley's method): cosθ = sqrt(1 − u₂);
+/// pdf = cosθ/π.
+#[inline]
+pub fn cosine_hemisphere(u: Vec2) -> DirSample {
+    let cos_theta = (1.0 - u.y).max(0.0).sqrt();
+    DirSample {
+        dir: spherical_dir(cos_theta, TAU * u.x),
+        pdf: cos_theta * FRAC_1_PI,
+    }
+}
+
+#[inline]
+pub fn cosine_hemisphere_pdf(cos_theta: f32) -> f32 {
+    cos_theta.max(0.0) * FRAC_1_PI
+}
+
+/// GGX half-vector sampling, the lecture's formula (Walter et al. 2007,
+/// eq. 35 in cosine form): φ = 2π u₁, cosθ = sqrt((1 − u₂)/(1 + (α² − 1) u₂)).
+/// Returned pdf is of the half vector h: D(h) (n·h).
+#[inline]
+pub fn ggx_sample_half(u: Vec2, alpha: f32) -> DirSample {
+    let a2 = alpha * alpha;
+    let denom = (1.0 + (a2 - 1.0) * u.y).max(1e-30);
+    let cos_theta = ((1.0 - u.y) / denom).clamp(0.0, 1.0).sqrt();
+    let h = spherical_dir(cos_theta, TAU * u.x);
+    DirSample {
+        dir: h,
+        pdf: ggx_half_pdf(h.z, alpha),
+    }
+}
+
+/// pdf of [`ggx_sample_half`] over half vectors: D(h)(n·h).
+#[inline]
+pub fn ggx_half_pdf(n_dot_h: f32, alpha: f32) -> f32 {
+    d_ggx(n_dot_h, alpha) * n_dot_h.max(0.0)
+}
+
+/// Beckmann half-vector sampling: tan²θ = −α² ln(1 − u₂); pdf D(h)(n·h).
+#[inline]
+pub fn beckmann_sample_half(u: Vec2, alpha: f32) -> DirSample {
+    let tan2 = -alpha * alpha * (1.0 - u.y).max(1e-30).ln();
+    let cos_theta = 1.0 / (1.0 + tan2).sqrt();
+    let h = spherical_dir(cos_theta, TAU * u.x);
+    DirSample {
+        dir: h,
+        pdf: d_beckmann(h.z, alpha) * h.z,
+    }
+}
+
+/// Normalised Blinn-Phong half-vector sampling: cosθ = u₂^(1/(n+2));
+/// pdf D(h)(n·h).
+#[inline]
+pub fn blinn_phong_sample_half(u: Vec2, alpha: f32) -> DirSample {
+    let n = blinn_phong_exponent(alpha);
+    let cos_theta = (1.0 - u.y).powf(1.0 / (n + 2.0));
+    let h = spherical_dir(cos_theta, TAU * u.x);
+    DirSample {
+        dir: h,
+        pdf: d_blinn_phong(h.z, alpha) * h.z,
+    }
+}
+
+/// GGX distribution of visible normals (Heitz 2018, "Sampling the GGX
+/// Distribution of Visible Normals", listing 1). `v` is the local view
+/// direction (z up). Returned pdf is of h: G1(v) max(0, v·h) D(h) / (n·v).
+#[inline]
+pub fn ggx_vndf_sample(u: Vec2, v: Vec3, alpha: f32) -> DirSample {
+    // Stretch the view vector to the hemisphere configuration.
+    let vh = Vec3::new(alpha * v.x, alpha * v.y, v.z).normalize();
+    // Orthonormal basis around vh (with the special case vh = z).
+    let len2 = vh.x * vh.x + vh.y * vh.y;
+    let t1 = if len2 > 0.0 {
+        Vec3::new(-vh.y, vh.x, 0.0) / len2.sqrt()
+    } else {
+        Vec3::X
+    };
+    let t2 = vh.cross(t1);
+    // Uniform point on the projected disk, warped onto the visible half.
+    let r = u.x.sqrt();
+    let phi = TAU * u.y;
+    let p1 = r * phi.cos();
+    let mut p2 = r * phi.sin();
+    let s = 0.5 * (1.0 + vh.z);
+    p2 = (1.0 - s) * (1.0 - p1 * p1).max(0.0).sqrt() + s * p2;
+    let nh = t1 * p1 + t2 * p2 + vh * (1.0 - p1 * p1 - p2 * p2).max(0.0).sqrt();
+    // Unstretch.
+    let h = Vec3::new(alpha * nh.x, alpha * nh.y, nh.z.max(0.0)).normalize();
+    DirSample {
+        dir: h,
+        pdf: ggx_vndf_pdf(v, h, alpha),
+    }
+}
+
+/// pdf over half vectors of [`ggx_vndf_sample`] (Heitz 2018, eq. 3).
+#[inline]
+pub fn ggx_vndf_pdf(v: Vec3, h: Vec3, alpha: f32) -> f32 {
+    if v.z <= 0.0 {
+        return 0.0;
+    }
+    g1_smith_ggx(v.z, alpha) * v.dot(h).max(0.0) * d_ggx(h.z, alpha) / v.z
+}
+
+/// Mirror `v` about `h`: l = 2 (v·h) h − v.
+#[inline]
+pub fn reflect(v: Vec3, h: Vec3) -> Vec3 {
+    2.0 * v.dot(h) * h - v
+}
+
+/// Jacobian of the reflection map: pdf_l = pdf_h / (4 |v·h|) (Walter 2007, eq. 14).
+#[inline]
+pub fn half_to_light_pdf(pdf_h: f32, v_dot_h: f32) -> f32 {
+    pdf_h / (4.0 * v_dot_h.abs().max(1e-12))
+}

@@ -1,0 +1,239 @@
+//! Scenes: spheres with materials under an environment, seen by a camera.
+//! Pure data — the TOML format lives in lumo-io, rendering in lumo-cpu.
+
+use crate::brdf::BrdfModel;
+use crate::camera::Camera;
+use crate::mask::Mask;
+use crate::material::{Material, Preset};
+use glam::{Vec2, Vec3};
+use std::path::PathBuf;
+
+/// The lecture's roughness columns.
+pub const SPHERES_ROUGHNESS: [f32; 8] = [0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5];
+
+/// Built-in scene names.
+pub const BUILTIN_SCENES: [&str; 2] = ["spheres", "layered"];
+
+/// Where the environment comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum EnvSource {
+    Builtin(String),
+    File(PathBuf),
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnvironmentSpec {
+    pub source: EnvSource,
+    /// Degrees about +Y.
+    pub rotation_deg: f32,
+    pub intensity: f32,
+}
+
+impl Default for EnvironmentSpec {
+    fn default() -> Self {
+        EnvironmentSpec {
+            source: EnvSource::Builtin("sky".into()),
+            rotation_deg: 0.0,
+            intensity: 1.0,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sphere {
+    pub center: Vec3,
+    pub radius: f32,
+    /// Index into [`Scene::materials`].
+    pub material: usize,
+}
+
+/// A ray-sphere hit.
+#[derive(Clone, Copy, Debug)]
+pub struct Hit {
+    pub t: f32,
+    pub position: Vec3,
+    pub normal: Vec3,
+    pub material: usize,
+}
+
+impl Hit {
+    /// Surface UV (computed on demand: two inverse trigonometric functions
+    /// that most materials, having no mask, never need).
+    #[inline]
+    pub fn uv(&self) -> Vec2 {
+        Sphere::uv(self.normal)
+    }
+}
+
+impl Sphere {
+    /// Nearest hit with t > `t_min` of the ray o + t d (d unit), exact
+    /// quadratic in the numerically stable form (PBR 4th ed. §6.8.1).
+    #[inline]
+    pub fn intersect(&self, o: Vec3, d: Vec3, t_min: f32) -> Option<f32> {
+        let oc = o - self.center;
+        let b = oc.dot(d);
+        // Discriminant via the closest-approach distance, robust for far spheres.
+        let perp = oc - b * d;
+        let disc = self.radius * self.radius - perp.length_squared();
+        if disc < 0.0 {
+            return None;
+        }
+        let sq = disc.sqrt();
+        let q = if b > 0.0 { -b - sq } else { -b + sq };
+        let c = oc.length_squared() - self.radius * self.radius;
+        let (mut t0, mut t1) = (q, if q != 0.0 { c / q } else { 0.0 });
+        if t0 > t1 {
+            std::mem::swap(&mut t0, &mut t1);
+        }
+        if t0 > t_min {
+            Some(t0)
+        } else if t1 > t_min {
+            Some(t1)
+        } else {
+            None
+        }
+    }
+
+    /// Surface UV of an object-space unit normal, the environment mapping's
+    /// formula: u = 0.5 + atan2(n.x, −n.z)/(2π), v = acos(n.y)/π.
+    #[inline]
+    pub fn uv(normal: Vec3) -> Vec2 {
+        crate::environment::equirect::dir_to_uv(normal)
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    pub camera: Camera,
+    pub width: usize,
+    pub height: usize,
+    pub environment: EnvironmentSpec,
+    pub spheres: Vec<Sphere>,
+    /// Named materials; spheres index into this list.
+    pub materials: Vec<(String, Material)>,
+    pub brdf: BrdfModel,
+}
+
+impl Scene {
+    /// Nearest hit of a ray among all spheres.
+    pub fn intersect(&self, o: Vec3, d: Vec3) -> Option<Hit> {
+        self.intersect_among(0..self.spheres.len(), o, d)
+    }
+
+    /// Nearest hit of a ray among the spheres with the given indices.
+    #[inline]
+    pub fn intersect_among(&self, indices: impl Iterator<Item = usize>, o: Vec3, d: Vec3) -> Option<Hit> {
+        let mut best: Option<(f32, usize)> = None;
+        for i in indices {
+            let s = &self.spheres[i];
+            if let Some(t) = s.intersect(o, d, 1e-4) {
+                if best.is_none_or(|(bt, _)| t < bt) {
+                    best = Some((t, i));
+                }
+            }
+        }
+        best.map(|(t, i)| {
+            let s = &self.spheres[i];
+            let position = o + d * t;
+            let normal = ((position - s.center) / s.radius).normalize();
+            Hit {
+                t,
+                position,
+                normal,
+                material: s.material,
+            }
+        })
+    }
+
+    /// A built-in scene by name.
+    pub fn builtin(name: &str) -> Option<Scene> {
+        match name {
+            "spheres" => Some(Self::spheres()),
+            "layered" => Some(Self::layered()),
+            _ => None,
+        }
+    }
+
+    /// The lecture's test scene: rows = red/green/blue plastic, iron, copper,
+    /// gold, aluminium, silver (top to bottom); columns = roughness 0.0 …
+    /// 0.5 (left to right); the environment as background.
+    pub fn spheres() -> Scene {
+        let mut materials = Vec::new();
+        let mut spheres = Vec::new();
+        for (row, preset) in Preset::ALL.into_iter().enumerate() {
+            for (col, &r) in SPHERES_ROUGHNESS.iter().enumerate() {
+                materials.push((format!("{}-{r}", preset.name()), preset.material(r)));
+                spheres.push(Sphere {
+                    center: Vec3::new(col as f32 - 3.5, 3.5 - row as f32, 0.0),
+                    radius: 0.42,
+                    material: materials.len() - 1,
+                });
+            }
+        }
+        Scene {
+            camera: Camera {
+                position: Vec3::new(0.0, 0.0, 16.5),
+                target: Vec3::ZERO,
+                up: Vec3::Y,
+                vfov_deg: 30.0,
+            },
+            width: 1024,
+            height: 1024,
+            environment: EnvironmentSpec::default(),
+            spheres,
+            materials,
+            brdf: BrdfModel::CookTorrance,
+        }
+    }
+
+    /// The lecture's masks and layers: top row roughness from masks (stripes,
+    /// checker, gradient) on copper and blue plastic; bottom row the layered
+    /// material — clear coat F0 0.04 over red plastic and gold, without and
+    /// with a striped semi-transparent white layer.
+    pub fn layered() -> Scene {
+        let mut materials = Vec::new();
+        let mut m = Preset::Copper.material(0.5);
+        m.roughness_mask = Some(Mask::Stripes { count: 8 });
+        materials.push(("copper-stripes".to_string(), m));
+        let mut m = Preset::BluePlastic.material(0.5);
+        m.roughness_mask = Some(Mask::Checker { count: 8 });
+        materials.push(("blue-checker".to_string(), m));
+        let mut m = Preset::Aluminium.material(0.6);
+        m.roughness_mask = Some(Mask::Gradient);
+        materials.push(("aluminium-gradient".to_string(), m));
+        let mut m = Preset::RedPlastic.material(0.4);
+        m.clearcoat = 1.0;
+        materials.push(("red-coated".to_string(), m));
+        let mut m = Preset::RedPlastic.material(0.4);
+        m.clearcoat = 1.0;
+        m.clearcoat_mask = Some(Mask::Stripes { count: 8 });
+        m.clearcoat_white = 0.5;
+        materials.push(("red-coated-white".to_string(), m));
+        let mut m = Preset::Gold.material(0.3);
+        m.clearcoat = 1.0;
+        m.clearcoat_mask = Some(Mask::Checker { count: 8 });
+        m.clearcoat_white = 0.5;
+        materials.push(("gold-coated-white".to_string(), m));
+        let spheres = (0..6)
+            .map(|i| Sphere {
+                center: Vec3::new((i % 3) as f32 * 1.1 - 1.1, if i < 3 { 0.55 } else { -0.55 }, 0.0),
+                radius: 0.5,
+                material: i,
+            })
+            .collect();
+        Scene {
+            camera: Camera {
+                position: Vec3::new(0.0, 0.0, 8.0),
+                target: Vec3::ZERO,
+                up: Vec3::Y,
+                vfov_deg: 20.0,
+            },
+            width: 960,
+            height: 640,
+            environment: EnvironmentSpec::default(),
+            spheres,
+            materials,
+            brdf: BrdfModel::CookTorrance,
+        }
+    }
+}
