@@ -41,7 +41,7 @@ pub fn run(args: BenchArgs) -> Result<(), String> {
     let env = crate::env::load(&scene.environment)?;
     let env_secs = t0.elapsed().as_secs_f64();
     let pool = crate::render::build_pool(args.threads)?;
-    println!(
+    crate::outln!(
         "lumo bench: spheres {}x{}, env {} ({:.3} s to load and prepare), {} threads",
         args.width,
         args.height,
@@ -77,7 +77,7 @@ pub fn run(args: BenchArgs) -> Result<(), String> {
             Mode::Mc => format!("mc {spp}+{spp} spp"),
             Mode::Reference => format!("reference {spp} spp"),
         };
-        println!(
+        crate::outln!(
             "{label:<22} best {best:.3} s, mean {mean:.3} s over {} runs; {:.1} M samples/s (best)",
             args.runs,
             samples / best / 1e6

@@ -35,7 +35,9 @@ pub fn run(args: FurnaceArgs) -> Result<(), String> {
         None => BrdfModel::ALL.to_vec(),
     };
     let mut rows: Vec<(String, Material)> = vec![(
-        "white-lambert".into(),
+        // White diffuse, no specular: exactly 1 with a Lambert lobe; the
+        // Frostbite model's renormalised Disney diffuse is not 1 by design.
+        "white-diffuse".into(),
         Material {
             base_color: lumo_core::glam::Vec3::ONE,
             specular: 0.0,
@@ -48,20 +50,20 @@ pub fn run(args: FurnaceArgs) -> Result<(), String> {
         Some(mu) => format!("E(n·v = {mu})"),
         None => "disk-averaged albedo ∫E(μ)2μdμ".into(),
     };
-    println!(
+    crate::outln!(
         "White furnace (uniform radiance 1): {what}, max over RGB; {} samples per angle.",
         args.samples
     );
-    println!("'!' marks a value above 1 by more than 3 standard errors (energy created).");
+    crate::outln!("'!' marks a value above 1 by more than 3 standard errors (energy created).");
     let mut flagged = 0usize;
     let mut worst = 0.0f32;
     for model in models {
-        println!();
-        print!("{:<16}", model.name());
+        crate::outln!();
+        crate::out!("{:<16}", model.name());
         for r in SPHERES_ROUGHNESS {
-            print!("{:>9}", format!("r={r}"));
+            crate::out!("{:>9}", format!("r={r}"));
         }
-        println!();
+        crate::outln!();
         for (name, mat) in &rows {
             let cells: Vec<(f32, bool)> = SPHERES_ROUGHNESS
                 .par_iter()
@@ -87,18 +89,18 @@ pub fn run(args: FurnaceArgs) -> Result<(), String> {
                     (c, c - 3.0 * se > 1.0)
                 })
                 .collect();
-            print!("{name:<16}");
+            crate::out!("{name:<16}");
             for (v, bad) in cells {
                 worst = worst.max(v);
                 if bad {
                     flagged += 1;
                 }
-                print!("{:>9}", format!("{v:.4}{}", if bad { "!" } else { " " }));
+                crate::out!("{:>9}", format!("{v:.4}{}", if bad { "!" } else { " " }));
             }
-            println!();
+            crate::outln!();
         }
     }
-    println!();
-    println!("largest value {worst:.4}; {flagged} cell(s) above 1");
+    crate::outln!();
+    crate::outln!("largest value {worst:.4}; {flagged} cell(s) above 1");
     Ok(())
 }

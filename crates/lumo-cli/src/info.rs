@@ -42,20 +42,20 @@ pub fn run(args: InfoArgs) -> Result<(), String> {
     let d = uv_to_dir(uv);
     let elevation = d.y.clamp(-1.0, 1.0).asin().to_degrees();
     let azimuth = d.x.atan2(-d.z).to_degrees();
-    println!("file            {}", args.file.display());
-    println!(
+    crate::outln!("file            {}", args.file.display());
+    crate::outln!(
         "size            {w} x {h} (equirectangular, aspect {:.3})",
         w as f32 / h as f32
     );
-    println!("luminance min   {min:.6}");
-    println!("luminance max   {max:.6}");
-    println!(
+    crate::outln!("luminance min   {min:.6}");
+    crate::outln!("luminance max   {max:.6}");
+    crate::outln!(
         "luminance mean  {:.6} (per texel), {:.6} (solid-angle weighted)",
         sum / n,
         sum_sa / (4.0 * std::f64::consts::PI)
     );
-    println!("bad texels      {bad} (NaN, Inf or negative; set to 0)");
-    println!(
+    crate::outln!("bad texels      {bad} (NaN, Inf or negative; set to 0)");
+    crate::outln!(
         "brightest       texel ({}, {}), direction ({:.4}, {:.4}, {:.4}), azimuth {azimuth:.1}° from -Z towards +X, elevation {elevation:.1}°",
         brightest.0, brightest.1, d.x, d.y, d.z
     );

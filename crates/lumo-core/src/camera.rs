@@ -67,8 +67,10 @@ impl CameraRays {
     /// Unit direction through continuous pixel coordinates (x, y).
     #[inline]
     pub fn direction(&self, x: f32, y: f32) -> Vec3 {
-        let a = (2.0 * x / self.width - 1.0) * self.tan_half_v * self.aspect;
-        let b = (1.0 - 2.0 * y / self.height) * self.tan_half_v;
+        // Per ray: x·(2/W), y·(2/H) (the reciprocals folded by the compiler
+        // only if we ask: they are per-camera constants).
+        let a = (x * (2.0 / self.width) - 1.0) * (self.tan_half_v * self.aspect);
+        let b = (1.0 - y * (2.0 / self.height)) * self.tan_half_v;
         (self.forward + self.right * a + self.up * b).normalize()
     }
 }

@@ -1,9 +1,8 @@
 //! Scalar masks on a surface's UVs: roughness masks and clear-coat masks.
 //! Masks are data, not colour: values in [0, 1], never sRGB-decoded.
 //!
-//! UVs of a sphere follow the environment convention, applied to the object
-//! space normal n: u = 0.5 + atan2(n.x, −n.z)/(2π), v = acos(n.y)/π
-//! (v = 0 at the top).
+//! UVs of a sphere, of its object-space normal n: u = 0.5 + atan2(n.x, n.z)/(2π),
+//! v = acos(n.y)/π (v = 0 at the top; u = ½ faces +Z, the seam is at −Z).
 
 use glam::Vec2;
 use std::sync::Arc;
@@ -72,7 +71,7 @@ impl Mask {
             Mask::Constant(c) => *c,
             Mask::Stripes { count } => {
                 let k = (u * *count as f32).floor() as u32;
-                if k % 2 == 0 {
+                if k.is_multiple_of(2) {
                     1.0
                 } else {
                     0.0
@@ -82,7 +81,7 @@ impl Mask {
                 let rows = (*count / 2).max(1);
                 let i = (u * *count as f32).floor() as u32;
                 let j = ((v * rows as f32).floor() as u32).min(rows - 1);
-                if (i + j) % 2 == 0 {
+                if (i + j).is_multiple_of(2) {
                     1.0
                 } else {
                     0.0

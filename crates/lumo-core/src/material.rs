@@ -29,7 +29,7 @@
 //!
 //! as glTF's KHR_materials_clearcoat attenuates the base by 1 − c F_c(n·v).
 
-use crate::brdf::distribution::{d_beckmann, d_blinn_phong, d_ggx};
+use crate::brdf::distribution::{d_beckmann_local, d_blinn_phong_local, d_ggx_local};
 use crate::brdf::fresnel::{f_schlick, f_schlick_scalar};
 use crate::brdf::shadowing::{g_cook_torrance, g_schlick_ggx, g_smith_correlated, g_smith_separable, g_tri_ace};
 use crate::brdf::{clamp_dot, diffuse, BrdfModel, Diffuse, Distribution, Shadowing, MIN_ALPHA};
@@ -206,13 +206,13 @@ impl Material {
 }
 
 impl SurfacePoint {
-    /// D(h).
+    /// D(h) of the local half vector h (z = n).
     #[inline]
-    pub fn d(&self, n_dot_h: f32) -> f32 {
+    pub fn d(&self, h: Vec3) -> f32 {
         match self.distribution {
-            Distribution::Ggx => d_ggx(n_dot_h, self.alpha),
-            Distribution::Beckmann => d_beckmann(n_dot_h, self.alpha),
-            Distribution::BlinnPhong => d_blinn_phong(n_dot_h, self.alpha),
+            Distribution::Ggx => d_ggx_local(h, self.alpha),
+            Distribution::Beckmann => d_beckmann_local(h, self.alpha),
+            Distribution::BlinnPhong => d_blinn_phong_local(h, self.alpha),
         }
     }
 
@@ -241,24 +241,29 @@ impl SurfacePoint {
         }
     }
 
-    /// pdf of [`Self::sample_half`]: D(h)(n·h).
+    /// pdf of [`Self::sample_half`]: D(h)(n·h), h local.
     #[inline]
-    pub fn half_pdf(&self, n_dot_h: f32) -> f32 {
-        self.d(n_dot_h) * n_dot_h.max(0.0)
+    pub fn half_pdf(&self, h: Vec3) -> f32 {
+        self.d(h) * h.z.max(0.0)
     }
 
     /// Fresnel weight of the specular lobe at v·h:
     /// (1 − metallic) s F_d + metallic F_m.
     #[inline]
     pub fn specular_fresnel(&self, v_dot_h: f32) -> Vec3 {
-        let fd = f_schlick(self.f0, v_dot_h) * self.specular;
-        let fm = f_schlick(self.base_color, v_dot_h);
+        // One Schlick weight (1 − v·h)^5 for both F0s.
+        let w = (1.0 - v_dot_h.clamp(0.0, 1.0)).powi(5);
+        let fd = (self.f0 + (Vec3::ONE - self.f0) * w) * self.specular;
+        let fm = self.base_color + (Vec3::ONE - self.base_color) * w;
         fd * (1.0 - self.metallic) + fm * self.metallic
     }
 
     /// Scale of the diffuse lobe at v·h: (1 − metallic)(1 − s·max(F_d)).
     #[inline]
     pub fn diffuse_scale(&self, v_dot_h: f32) -> f32 {
+        if self.metallic >= 1.0 {
+            return 0.0; // metals have no diffuse term
+        }
         let fd = f_schlick(self.f0, v_dot_h) * self.specular;
         (1.0 - self.metallic) * (1.0 - fd.max_element())
     }
@@ -297,9 +302,8 @@ impl SurfacePoint {
         }
         let h = (v + l).normalize();
         let v_dot_h = v.dot(h).max(0.0);
-        let n_dot_h = h.z.max(0.0);
-        let base = self.eval_diffuse_lobe(n_dot_v, n_dot_l, v_dot_h)
-            + self.eval_specular_lobe(n_dot_v, n_dot_l, n_dot_h, v_dot_h);
+        let base =
+            self.eval_diffuse_lobe(n_dot_v, n_dot_l, v_dot_h) + self.eval_specular_lobe(n_dot_v, n_dot_l, h, v_dot_h);
         base * self.coat_transmittance(n_dot_v) * (1.0 - self.white)
             + Vec3::splat(self.white * FRAC_1_PI * self.coat_transmittance(n_dot_v))
     }
@@ -315,11 +319,12 @@ impl SurfacePoint {
         self.diffuse_brdf(n_dot_v, n_dot_l, v_dot_h) * scale
     }
 
-    /// Specular part of the base: F D G / (4 n·l n·v) with clamped denominators.
+    /// Specular part of the base: F D G / (4 n·l n·v) with clamped
+    /// denominators; `h` the local half vector.
     #[inline]
-    pub fn eval_specular_lobe(&self, n_dot_v: f32, n_dot_l: f32, n_dot_h: f32, v_dot_h: f32) -> Vec3 {
-        let g = self.g(n_dot_h, n_dot_v, n_dot_l, v_dot_h);
-        let d = self.d(n_dot_h);
+    pub fn eval_specular_lobe(&self, n_dot_v: f32, n_dot_l: f32, h: Vec3, v_dot_h: f32) -> Vec3 {
+        let g = self.g(h.z.max(0.0), n_dot_v, n_dot_l, v_dot_h);
+        let d = self.d(h);
         self.specular_fresnel(v_dot_h) * (d * g / (4.0 * clamp_dot(n_dot_l) * clamp_dot(n_dot_v)))
     }
 

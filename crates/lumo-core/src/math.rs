@@ -22,7 +22,7 @@ pub fn floor_fast(x: f32) -> f32 {
 fn atan_unit(x: f32) -> f32 {
     let x2 = x * x;
     x * (0.999_977_26
-        + x2 * (-0.332_623_47 + x2 * (0.193_543_46 + x2 * (-0.116_432_87 + x2 * (0.052_653_32 + x2 * -0.011_721_20)))))
+        + x2 * (-0.332_623_47 + x2 * (0.193_543_46 + x2 * (-0.116_432_87 + x2 * (0.052_653_32 + x2 * -0.011_721_2)))))
 }
 
 /// atan2(y, x) to 1e-5 rad, with the quadrant conventions of `f32::atan2`
@@ -58,7 +58,7 @@ pub fn acos_fast(x: f32) -> f32 {
 /// mantissa), enough for a mip level of detail; −∞ for x <= 0.
 #[inline]
 pub fn log2_fast(x: f32) -> f32 {
-    if !(x > 0.0) {
+    if x.is_nan() || x <= 0.0 {
         return f32::NEG_INFINITY;
     }
     let bits = x.to_bits();

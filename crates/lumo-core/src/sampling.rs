@@ -3,7 +3,7 @@
 //!
 //! Local frames: z is the surface normal; [`Frame`] maps to world space.
 
-use crate::brdf::distribution::{blinn_phong_exponent, d_beckmann, d_blinn_phong, d_ggx};
+use crate::brdf::distribution::{blinn_phong_exponent, d_beckmann_local, d_blinn_phong_local, d_ggx, d_ggx_local};
 use crate::brdf::shadowing::g1_smith_ggx;
 use glam::{Vec2, Vec3};
 use std::f32::consts::{FRAC_1_PI, PI, TAU};
@@ -11,23 +11,24 @@ use std::f32::consts::{FRAC_1_PI, PI, TAU};
 /// Van der Corput radical inverse in base 2 (bit reversal), in [0, 1).
 #[inline]
 pub fn radical_inverse_base2(i: u32) -> f32 {
-    // 2^-32 keeps the result strictly below 1.
-    (i.reverse_bits() as f64 * (1.0 / 4_294_967_296.0)) as f32
+    // Exact in f64, but rounding to f32 takes values above 1 − 2^-25
+    // (i ≡ 2^25 − 1 mod 2^25) to 1.0: clamp to the largest f32 below 1.
+    ((i.reverse_bits() as f64 * (1.0 / 4_294_967_296.0)) as f32).min(1.0 - f32::EPSILON / 2.0)
 }
 
 /// Radical inverse of `i` in prime base `B` (Halton dimensions). The base
 /// is a constant so the digit loop divides by a constant (a multiply).
 #[inline]
 pub fn radical_inverse<const B: u32>(mut i: u32) -> f32 {
-    // Accumulate the reversed digits as an integer, then scale once.
-    let mut reversed: u64 = 0;
-    let mut scale: u64 = 1;
+    let inv = 1.0 / B as f64; // a constant
+    let mut r = 0.0f64;
+    let mut f = inv;
     while i > 0 {
-        reversed = reversed * B as u64 + (i % B) as u64;
-        scale *= B as u64;
+        r += (i % B) as f64 * f;
+        f *= inv;
         i /= B;
     }
-    ((reversed as f64 / scale as f64) as f32).min(1.0 - f32::EPSILON)
+    (r as f32).min(1.0 - f32::EPSILON)
 }
 
 /// The i-th of n Hammersley points: (i/n, Φ₂(i)), as the lecture gives it.
@@ -203,7 +204,7 @@ pub fn ggx_sample_half(u: Vec2, alpha: f32) -> DirSample {
     let h = spherical_dir(cos_theta, TAU * u.x);
     DirSample {
         dir: h,
-        pdf: ggx_half_pdf(h.z, alpha),
+        pdf: d_ggx_local(h, alpha) * h.z,
     }
 }
 
@@ -221,7 +222,7 @@ pub fn beckmann_sample_half(u: Vec2, alpha: f32) -> DirSample {
     let h = spherical_dir(cos_theta, TAU * u.x);
     DirSample {
         dir: h,
-        pdf: d_beckmann(h.z, alpha) * h.z,
+        pdf: d_beckmann_local(h, alpha) * h.z,
     }
 }
 
@@ -234,7 +235,7 @@ pub fn blinn_phong_sample_half(u: Vec2, alpha: f32) -> DirSample {
     let h = spherical_dir(cos_theta, TAU * u.x);
     DirSample {
         dir: h,
-        pdf: d_blinn_phong(h.z, alpha) * h.z,
+        pdf: d_blinn_phong_local(h, alpha) * h.z,
     }
 }
 
@@ -275,7 +276,7 @@ pub fn ggx_vndf_pdf(v: Vec3, h: Vec3, alpha: f32) -> f32 {
     if v.z <= 0.0 {
         return 0.0;
     }
-    g1_smith_ggx(v.z, alpha) * v.dot(h).max(0.0) * d_ggx(h.z, alpha) / v.z
+    g1_smith_ggx(v.z, alpha) * v.dot(h).max(0.0) * d_ggx_local(h, alpha) / v.z
 }
 
 /// Mirror `v` about `h`: l = 2 (v·h) h − v.

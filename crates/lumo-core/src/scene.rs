@@ -94,11 +94,15 @@ impl Sphere {
         }
     }
 
-    /// Surface UV of an object-space unit normal, the environment mapping's
-    /// formula: u = 0.5 + atan2(n.x, −n.z)/(2π), v = acos(n.y)/π.
+    /// Surface UV of an object-space unit normal: u = 0.5 + atan2(n.x, n.z)/(2π),
+    /// v = acos(n.y)/π — a latitude-longitude map whose centre (u = ½) faces
+    /// +Z, the default camera, so the seam (u = 0 = 1) is at the back.
     #[inline]
-    pub fn uv(normal: Vec3) -> Vec2 {
-        crate::environment::equirect::dir_to_uv(normal)
+    pub fn uv(n: Vec3) -> Vec2 {
+        Vec2::new(
+            0.5 + crate::math::atan2_fast(n.x, n.z) / std::f32::consts::TAU,
+            crate::math::acos_fast(n.y) / std::f32::consts::PI,
+        )
     }
 }
 

@@ -18,10 +18,13 @@
 //!   per-channel RLE scanlines (`2 2 hi lo`, widths 8..=32767), detected per
 //!   scanline as Radiance does.
 //!
-//! RGBE → float follows Greg Ward's convention (Radiance `colr_color`): the
-//! mantissa is taken at the centre of its bucket, `(m + 0.5) / 256 · 2^(e-128)`,
-//! and `e = 0` means exactly 0. Float → RGBE (Radiance `setcolr`) truncates,
-//! so a round trip is accurate to 1/256 of the largest channel.
+//! RGBE → float is `m / 256 · 2^(e-128)` (`e = 0` means exactly 0): the
+//! convention of Bruce Walter's widely used `rgbe.c`, stb_image, three.js
+//! and the renderers that read `.hdr` through them (Mitsuba, pbrt), so lumo
+//! sees the same radiance they do. (Radiance's own `colr_color` reads the
+//! bucket centre, m + 0.5, which is 0.2–0.4 % brighter.) Float → RGBE rounds
+//! each mantissa to nearest, so 1.0 survives exactly and a round trip is
+//! accurate to half a step: 1/512 of the largest channel.
 
 use std::path::Path;
 
@@ -95,8 +98,10 @@ pub fn encode_hdr(image: &Image) -> Vec<u8> {
     out
 }
 
-/// Float RGB → RGBE, Radiance `setcolr`: the largest channel `v` sets the
-/// shared exponent `e` with `v < 2^e`, each mantissa is `floor(c·256/2^e)`.
+/// Float RGB → RGBE: the largest channel `v` sets the shared exponent `e`
+/// with `v < 2^e` (as Radiance's `setcolr`), each mantissa is
+/// `round(c·256/2^e)`; a largest mantissa that rounds up to 256 moves to the
+/// next exponent.
 pub fn float_to_rgbe(p: Vec3) -> [u8; 4] {
     let clean = |c: f32| -> f64 {
         if c.is_nan() || c <= 0.0 {
@@ -111,20 +116,28 @@ pub fn float_to_rgbe(p: Vec3) -> [u8; 4] {
         return [0, 0, 0, 0];
     }
     // frexp: v = f·2^e with f in [0.5, 1)
-    let e = frexp_exponent(v);
+    let mut e = frexp_exponent(v);
+    if (v * 256.0 / 2f64.powi(e)).round() >= 256.0 {
+        e += 1;
+    }
+    if e + 128 > 255 {
+        return [255, 255, 255, 255];
+    }
+    if e + 128 < 1 {
+        return [0, 0, 0, 0];
+    }
     let scale = 256.0 / 2f64.powi(e);
-    let m = |c: f64| ((c * scale) as u32).min(255) as u8;
+    let m = |c: f64| ((c * scale).round() as u32).min(255) as u8;
     [m(r), m(g), m(b), (e + 128) as u8]
 }
 
-/// RGBE → float RGB, Greg Ward's convention: `(m + 0.5)/256 · 2^(e-128)`,
-/// `e = 0` → black.
+/// RGBE → float RGB: `m/256 · 2^(e-128)` (rgbe.c, stb_image), `e = 0` → black.
 pub fn rgbe_to_float(rgbe: [u8; 4]) -> Vec3 {
     if rgbe[3] == 0 {
         return Vec3::ZERO;
     }
     let f = 2f64.powi(rgbe[3] as i32 - (128 + 8));
-    let c = |m: u8| ((m as f64 + 0.5) * f) as f32;
+    let c = |m: u8| (m as f64 * f) as f32;
     Vec3::new(c(rgbe[0]), c(rgbe[1]), c(rgbe[2]))
 }
 

@@ -63,9 +63,9 @@ fn test_image(w: usize, h: usize) -> Image {
 fn assert_rgbe_close(orig: &Image, got: &Image) {
     assert_eq!((orig.width, orig.height), (got.width, got.height));
     for (i, (a, b)) in orig.pixels.iter().zip(&got.pixels).enumerate() {
-        // RGBE keeps 8 bits relative to the largest channel: error <= max/256.
+        // RGBE keeps 8 bits relative to the largest channel, rounded: error <= max/512.
         let m = a.max_element();
-        let tol = m / 256.0 * 1.0001 + 1e-30;
+        let tol = m / 512.0 * 1.0001 + 1e-30;
         for c in 0..3 {
             assert!(
                 (a[c] - b[c]).abs() <= tol,
@@ -118,12 +118,12 @@ fn rgbe_file_round_trip_on_disk() {
     assert_rgbe_close(&img, &got);
 }
 
-/// Greg Ward's convention, independently: (m + 0.5)/256 · 2^(e-128).
+/// rgbe.c / stb_image's convention, independently: m/256 · 2^(e-128).
 fn ward(m: u8, e: u8) -> f32 {
     if e == 0 {
         0.0
     } else {
-        ((m as f64 + 0.5) / 256.0 * 2f64.powi(e as i32 - 128)) as f32
+        (m as f64 / 256.0 * 2f64.powi(e as i32 - 128)) as f32
     }
 }
 
@@ -147,7 +147,7 @@ fn reads_hand_made_flat_file() {
         let want = Vec3::new(ward(p[0], p[3]), ward(p[1], p[3]), ward(p[2], p[3])) / 2.0;
         assert_eq!(img.pixels[i], want, "texel {i}");
     }
-    assert_eq!(img.pixels[0].x, 128.5 / 256.0 * 2.0 / 2.0);
+    assert_eq!(img.pixels[0].x, 128.0 / 256.0 * 2.0 / 2.0);
     assert_eq!(rgbe_to_float([9, 9, 9, 0]), Vec3::ZERO);
 }
 
@@ -174,8 +174,8 @@ fn reads_hand_made_rle_file() {
     let img = decode_hdr(&f, Path::new("rle.hdr")).unwrap();
     assert_eq!((img.width, img.height), (10, 2));
     let b0 = [7, 7, 7, 7, 7, 1, 2, 3, 4, 5];
-    for x in 0..w {
-        let want0 = Vec3::new(ward(100, 130), ward(x as u8, 130), ward(b0[x], 130));
+    for (x, &b) in b0.iter().enumerate().take(w) {
+        let want0 = Vec3::new(ward(100, 130), ward(x as u8, 130), ward(b, 130));
         assert_eq!(img.get(x, 0), want0, "row 0 x {x}");
         let x8 = x as u8;
         let want1 = Vec3::new(ward(x8, 127), ward(50 + x8, 127), ward(100 + x8, 127));
@@ -202,7 +202,8 @@ fn reads_old_style_rle_and_orientations() {
         }
         decode_hdr(&f, Path::new("o.hdr")).unwrap()
     };
-    let cases: [(&str, Box<dyn Fn(usize) -> (usize, usize)>); 4] = [
+    type Order = Box<dyn Fn(usize) -> (usize, usize)>;
+    let cases: [(&str, Order); 4] = [
         ("-Y 2 +X 3", Box::new(|i| (i % 3, i / 3))),
         ("+Y 2 +X 3", Box::new(|i| (i % 3, 1 - i / 3))),
         ("-Y 2 -X 3", Box::new(|i| (2 - i % 3, i / 3))),
@@ -402,8 +403,8 @@ fn environment_loader_sanitizes_and_counts_bad_texels() {
     write_hdr(&hdr, &Image::filled(9, 2, Vec3::splat(0.5))).unwrap();
     let (got, bad) = read_environment_file(&hdr).unwrap();
     assert_eq!(bad, 0);
-    // 0.5 is stored as m = 128, e = 128 and read back at the bucket centre
-    assert_eq!(got.get(8, 1), Vec3::splat(128.5 / 256.0));
+    // 0.5 is stored as m = 128, e = 128 and read back exactly
+    assert_eq!(got.get(8, 1), Vec3::splat(0.5));
 }
 
 #[test]

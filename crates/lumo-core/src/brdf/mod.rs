@@ -24,10 +24,11 @@ pub mod shadowing;
 /// Smallest value a dot product takes where it divides (the lecture's 0.001).
 pub const MIN_DOT: f32 = 0.001;
 
-/// Smallest GGX alpha: roughness 0 is a mirror, represented by a lobe far
-/// narrower than any environment texel (1e-4 rad vs 6e-3 rad for a 1024-wide
-/// equirect) so every formula stays finite.
-pub const MIN_ALPHA: f32 = 1.0e-4;
+/// Smallest alpha: roughness 0 is a mirror, represented by a lobe of
+/// half-width ~1e-3 rad (0.06°), a tenth of a texel of even a 4096-wide
+/// equirect (1.5e-3 rad), so every formula stays finite in f32 (with the
+/// local-frame forms of D, see `distribution`).
+pub const MIN_ALPHA: f32 = 1.0e-3;
 
 /// `max(x, MIN_DOT)`: the lecture's clamp for dot products in denominators.
 #[inline]

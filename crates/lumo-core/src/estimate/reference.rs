@@ -49,7 +49,7 @@ pub fn brdf_pdf(sp: &SurfacePoint, v: Vec3, l: Vec3) -> f32 {
     let spec = if v_dot_h > 0.0 {
         let pdf_h = match sp.distribution {
             Distribution::Ggx => ggx_vndf_pdf(v, h, sp.alpha),
-            _ => sp.half_pdf(h.z),
+            _ => sp.half_pdf(h),
         };
         half_to_light_pdf(pdf_h, v_dot_h)
     } else {

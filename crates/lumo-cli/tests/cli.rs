@@ -1,0 +1,311 @@
+//! The `lumo` binary as a user runs it: outputs, and one clear line with a
+//! non-zero exit and no output file for every kind of bad input.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn lumo(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_lumo"))
+        .args(args)
+        .current_dir(dir)
+        .env("XDG_RUNTIME_DIR", "/tmp")
+        .output()
+        .expect("run lumo")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("cli-{name}"));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A failure: non-zero exit, exactly one line on stderr containing every
+/// `needle`, and nothing but the listed files in the folder.
+fn assert_fails(o: &Output, needles: &[&str], dir: &Path) {
+    assert!(!o.status.success(), "expected failure, got success: {}", stderr(o));
+    let err = stderr(o);
+    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "expected one line, got: {err:?}");
+    for n in needles {
+        assert!(err.contains(n), "{err:?} should mention {n:?}");
+    }
+    assert!(!err.contains("panicked"), "{err}");
+    let leftovers: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".png") || n.ends_with(".exr") || n.ends_with(".hdr") || n.contains(".tmp"))
+        .filter(|n| !n.starts_with("input"))
+        .collect();
+    assert!(leftovers.is_empty(), "partial output left: {leftovers:?}");
+}
+
+#[test]
+fn render_defaults_write_spheres_png() {
+    let d = scratch("default");
+    // The defaults, shrunk: no --scene/--env/-o, so the built-in scene on the
+    // built-in sky goes to spheres.png.
+    let o = lumo(&d, &["render", "--width", "48", "--height", "48", "--spp", "2", "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = image_dims(&d.join("spheres.png"));
+    assert_eq!(img, (48, 48));
+}
+
+fn image_dims(p: &Path) -> (u32, u32) {
+    let bytes = std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+    let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
+    (w, h)
+}
+
+#[test]
+fn linear_outputs_round_trip_and_match_each_other() {
+    let d = scratch("linear");
+    for name in ["a.exr", "a.hdr"] {
+        let o = lumo(
+            &d,
+            &[
+                "render", "--width", "24", "--height", "16", "--spp", "2", "-q", "-o", name,
+            ],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let exr = lumo_io::exr::read_exr(&d.join("a.exr")).unwrap();
+    let hdr = lumo_io::hdr::read_hdr(&d.join("a.hdr")).unwrap();
+    assert_eq!((exr.width, exr.height), (24, 16));
+    // Same seed, same image: RGBE keeps 8 mantissa bits (relative error < 1/128).
+    for (a, b) in exr.pixels.iter().zip(&hdr.pixels) {
+        let tol = a.max_element() / 128.0 + 1e-6;
+        assert!((*a - *b).abs().max_element() <= tol, "{a} vs {b}");
+    }
+}
+
+#[test]
+fn unknown_option_is_one_line() {
+    let d = scratch("unknown");
+    let o = lumo(&d, &["render", "--frobnicate"]);
+    assert_fails(&o, &["--frobnicate"], &d);
+    assert_eq!(o.status.code(), Some(2));
+    let o = lumo(&d, &["render", "--mode", "bogus"]);
+    assert_fails(&o, &["bogus"], &d);
+    let o = lumo(&d, &["render", "--brdf", "phong"]);
+    assert_fails(&o, &["phong"], &d);
+}
+
+#[test]
+fn missing_environment_file() {
+    let d = scratch("missing");
+    let o = lumo(&d, &["render", "--env", "nope.hdr", "-o", "x.png"]);
+    assert_fails(&o, &["nope.hdr", "no such file"], &d);
+    let o = lumo(&d, &["info", "nope.exr"]);
+    assert_fails(&o, &["nope.exr", "no such file"], &d);
+}
+
+#[test]
+fn truncated_and_absurd_hdr_files() {
+    let d = scratch("badhdr");
+    // A valid 16×8 map, then cut.
+    let img = lumo_core::image::Image::filled(16, 8, lumo_core::glam::Vec3::splat(0.5));
+    let bytes = lumo_io::hdr::encode_hdr(&img);
+    std::fs::write(d.join("input-cut.hdr"), &bytes[..bytes.len() - 20]).unwrap();
+    let o = lumo(
+        &d,
+        &[
+            "render",
+            "--env",
+            "input-cut.hdr",
+            "--width",
+            "8",
+            "--height",
+            "8",
+            "-o",
+            "x.png",
+        ],
+    );
+    assert_fails(&o, &["input-cut.hdr", "truncated"], &d);
+    std::fs::write(
+        d.join("input-huge.hdr"),
+        b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 100000 +X 100000\n",
+    )
+    .unwrap();
+    let o = lumo(&d, &["info", "input-huge.hdr"]);
+    assert_fails(&o, &["input-huge.hdr", "100000"], &d);
+    std::fs::write(d.join("input-garbage.exr"), b"not an exr at all").unwrap();
+    let o = lumo(&d, &["info", "input-garbage.exr"]);
+    assert_fails(&o, &["input-garbage.exr"], &d);
+}
+
+#[test]
+fn nan_texels_are_counted_and_replaced() {
+    let d = scratch("nan");
+    let mut img = lumo_core::image::Image::filled(16, 8, lumo_core::glam::Vec3::splat(0.5));
+    img.pixels[3] = lumo_core::glam::Vec3::new(f32::NAN, 1.0, 1.0);
+    img.pixels[4] = lumo_core::glam::Vec3::new(f32::INFINITY, 1.0, 1.0);
+    img.pixels[5] = lumo_core::glam::Vec3::new(-1.0, 1.0, 1.0);
+    lumo_io::exr::write_exr(&d.join("input-nan.exr"), &img).unwrap();
+    let o = lumo(&d, &["info", "input-nan.exr"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("bad texels      3"), "{out}");
+    let o = lumo(
+        &d,
+        &[
+            "render",
+            "--env",
+            "input-nan.exr",
+            "--width",
+            "8",
+            "--height",
+            "8",
+            "--spp",
+            "1",
+            "-o",
+            "r.exr",
+        ],
+    );
+    assert!(o.status.success());
+    assert!(stderr(&o).contains("3 texel(s)"), "{}", stderr(&o));
+    let r = lumo_io::exr::read_exr(&d.join("r.exr")).unwrap();
+    assert!(r.pixels.iter().all(|p| p.is_finite()));
+}
+
+#[test]
+fn bad_scene_files() {
+    let d = scratch("scene");
+    std::fs::write(
+        d.join("broken.toml"),
+        "[camera]\nposition = [0, 0, 5]\ntarget = [0, 0\n",
+    )
+    .unwrap();
+    let o = lumo(&d, &["render", "--scene", "broken.toml", "-o", "x.png"]);
+    assert_fails(&o, &["broken.toml", "line"], &d);
+    std::fs::write(
+        d.join("unknown.toml"),
+        "[camera]\nposition = [0, 0, 5]\ntarget = [0, 0, 0]\nfov = 3\n",
+    )
+    .unwrap();
+    let o = lumo(&d, &["render", "--scene", "unknown.toml", "-o", "x.png"]);
+    assert_fails(&o, &["unknown.toml", "fov"], &d);
+    std::fs::write(
+        d.join("mat.toml"),
+        "[camera]\nposition = [0, 0, 5]\ntarget = [0, 0, 0]\n[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"unobtainium\"\n",
+    )
+    .unwrap();
+    let o = lumo(&d, &["render", "--scene", "mat.toml", "-o", "x.png"]);
+    assert_fails(&o, &["mat.toml", "unobtainium"], &d);
+    let o = lumo(&d, &["render", "--scene", "absent.toml", "-o", "x.png"]);
+    assert_fails(&o, &["absent.toml", "no such file"], &d);
+}
+
+#[test]
+fn scene_file_renders_with_relative_paths() {
+    let d = scratch("scenefile");
+    std::fs::create_dir_all(d.join("maps")).unwrap();
+    let env = lumo_core::image::Image::filled(32, 16, lumo_core::glam::Vec3::splat(1.0));
+    lumo_io::hdr::write_hdr(&d.join("maps/white.hdr"), &env).unwrap();
+    std::fs::write(
+        d.join("furnace.toml"),
+        r#"
+[camera]
+position = [0, 0, 5]
+target = [0, 0, 0]
+vfov = 20
+[image]
+width = 16
+height = 16
+[environment]
+file = "maps/white.hdr"
+[[sphere]]
+center = [0, 0, 0]
+radius = 1
+material = "white"
+[materials.white]
+base_color = 1.0
+specular = 0.0
+"#,
+    )
+    .unwrap();
+    // Run from another folder: the env path resolves against the scene's.
+    let o = lumo(
+        &d.join("maps"),
+        &[
+            "render",
+            "--scene",
+            "../furnace.toml",
+            "--spp",
+            "16",
+            "-o",
+            "../f.exr",
+            "-q",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = lumo_io::exr::read_exr(&d.join("f.exr")).unwrap();
+    // White furnace: a white Lambert sphere in a white world is invisible.
+    for p in &img.pixels {
+        assert!(
+            (p.max_element() - 1.0).abs() < 1e-4 && (p.min_element() - 1.0).abs() < 1e-4,
+            "{p}"
+        );
+    }
+}
+
+#[test]
+fn bad_output_and_numbers() {
+    let d = scratch("badout");
+    let o = lumo(&d, &["render", "-o", "x.jpg"]);
+    assert_fails(&o, &["x.jpg", "unsupported output format"], &d);
+    let o = lumo(&d, &["render", "-o", "no/such/dir/x.png"]);
+    assert_fails(&o, &["no/such/dir", "does not exist"], &d);
+    let o = lumo(&d, &["render", "--width", "0", "-o", "x.png"]);
+    assert_fails(&o, &["0x"], &d);
+    let o = lumo(&d, &["render", "--width", "100000", "-o", "x.png"]);
+    assert_fails(&o, &["100000"], &d);
+    let o = lumo(
+        &d,
+        &[
+            "render",
+            "--threads",
+            "0",
+            "--width",
+            "8",
+            "--height",
+            "8",
+            "-o",
+            "x.png",
+        ],
+    );
+    assert_fails(&o, &["--threads"], &d);
+}
+
+#[test]
+fn info_reads_the_dwab_map() {
+    let d = scratch("info");
+    let map = Path::new(env!("CARGO_MANIFEST_DIR")).join("../lumo-io/tests/data/studio_dwab.exr");
+    let o = lumo(&d, &["info", map.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("1024 x 512"), "{out}");
+    assert!(out.contains("brightest"), "{out}");
+}
+
+#[test]
+fn furnace_table_has_no_energy_gain() {
+    let d = scratch("furnace");
+    let o = lumo(&d, &["furnace", "--samples", "4096"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("0 cell(s) above 1"), "{out}");
+    for m in ["cook-torrance", "ue4", "frostbite", "tri-ace"] {
+        assert!(out.contains(m), "{out}");
+    }
+    // The white diffuse row (Lambert under cook-torrance) is exactly 1 in every column.
+    let row = out.lines().find(|l| l.starts_with("white-diffuse")).unwrap();
+    assert_eq!(row.matches("1.0000").count(), 8, "{row}");
+}
