@@ -24,7 +24,7 @@ pub fn run(args: InfoArgs) -> Result<(), String> {
     for y in 0..h {
         let sa = eq.texel_solid_angle(y) as f64;
         for x in 0..w {
-            let l = luminance(eq.image.get(x, y));
+            let l = luminance(eq.image().get(x, y));
             if l > max {
                 max = l;
                 brightest = (x, y);

@@ -232,19 +232,19 @@ specular = 0.0
     )
     .unwrap();
     // Run from another folder: the env path resolves against the scene's.
-    let o = lumo(
-        &d.join("maps"),
-        &[
-            "render",
-            "--scene",
-            "../furnace.toml",
-            "--spp",
-            "16",
-            "-o",
-            "../f.exr",
-            "-q",
-        ],
-    );
+    // Cosine-weighted diffuse samples: f·cos/pdf = 1 for each sample.
+    let args = [
+        "render",
+        "--scene",
+        "../furnace.toml",
+        "--spp",
+        "16",
+        "--cosine",
+        "-o",
+        "../f.exr",
+        "-q",
+    ];
+    let o = lumo(&d.join("maps"), &args);
     assert!(o.status.success(), "{}", stderr(&o));
     let img = lumo_io::exr::read_exr(&d.join("f.exr")).unwrap();
     // White furnace: a white Lambert sphere in a white world is invisible.
@@ -254,6 +254,25 @@ specular = 0.0
             "{p}"
         );
     }
+    // The lecture's uniform hemisphere sampling: each sample is 2 cos θ, so
+    // single pixels are noisy (up to ±1/16 with 16 stratified samples, more
+    // on silhouettes where only some samples hit) but the mean is 1: 256
+    // pixels average the spread to well under 1 %.
+    let args = [
+        "render",
+        "--scene",
+        "../furnace.toml",
+        "--spp",
+        "16",
+        "-o",
+        "../u.exr",
+        "-q",
+    ];
+    let o = lumo(&d.join("maps"), &args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = lumo_io::exr::read_exr(&d.join("u.exr")).unwrap();
+    let mean = img.pixels.iter().map(|p| p.x as f64).sum::<f64>() / img.pixels.len() as f64;
+    assert!((mean - 1.0).abs() < 0.01, "mean {mean}");
 }
 
 #[test]

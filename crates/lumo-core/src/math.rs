@@ -82,15 +82,9 @@ mod tests {
                 let a = i as f32 / 2000.0 * std::f32::consts::TAU;
                 let r = 0.01 + j as f32 * 3.0;
                 let (y, x) = (r * a.sin(), r * a.cos());
-                worst = worst.max(
-                    (atan2_fast(y, x) - y.atan2(x))
-                        .abs()
-                        .min(
-                            // ±π are the same angle
-                            (atan2_fast(y, x) - y.atan2(x)).abs() - std::f32::consts::TAU,
-                        )
-                        .abs(),
-                );
+                let e = (atan2_fast(y, x) - y.atan2(x)).abs();
+                // ±π are the same angle.
+                worst = worst.max(e.min(std::f32::consts::TAU - e));
             }
         }
         assert!(worst < 1.2e-5, "atan2 error {worst}");

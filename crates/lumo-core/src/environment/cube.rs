@@ -16,7 +16,7 @@
 //! onto the neighbouring face through its 3-D direction.
 
 use super::equirect::Equirect;
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec3A};
 
 /// Face indices in Vulkan/KTX2 order.
 pub const FACE_POS_X: usize = 0;
@@ -75,7 +75,8 @@ pub fn dir_to_face(d: Vec3) -> (usize, Vec2) {
 pub struct CubeLevel {
     pub size: usize,
     pub faces: [Vec<Vec3>; 6],
-    padded: [Vec<Vec3>; 6],
+    /// 16-byte texels: one aligned SIMD load each on the hot path.
+    padded: [Vec<Vec3A>; 6],
 }
 
 impl CubeLevel {
@@ -91,7 +92,7 @@ impl CubeLevel {
             let mut out = Vec::with_capacity(p * p);
             for y in -1..=size as i32 {
                 for x in -1..=size as i32 {
-                    out.push(level.texel_seamless(f, x, y));
+                    out.push(Vec3A::from(level.texel_seamless(f, x, y)));
                 }
             }
             out
@@ -144,7 +145,9 @@ impl CubeLevel {
         let img = &self.padded[face];
         let i = y * p + x;
         let (a, b, c, e) = (img[i], img[i + 1], img[i + p], img[i + p + 1]);
-        (a * (1.0 - tx) + b * tx) * (1.0 - ty) + (c * (1.0 - tx) + e * tx) * ty
+        let top = a + (b - a) * tx;
+        let bottom = c + (e - c) * tx;
+        Vec3::from(top + (bottom - top) * ty)
     }
 }
 

@@ -13,7 +13,7 @@
 
 use crate::image::Image;
 use crate::math::{acos_fast, atan2_fast, floor_fast};
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec3A};
 use std::f32::consts::{PI, TAU};
 
 /// Direction → (u, v) in [0, 1]².
@@ -37,12 +37,21 @@ pub fn uv_to_dir(uv: Vec2) -> Vec3 {
 /// An equirectangular radiance map.
 #[derive(Clone, Debug)]
 pub struct Equirect {
-    pub image: Image,
+    image: Image,
+    /// The same texels, 16 bytes each: one aligned SIMD load per tap.
+    texels: Vec<Vec3A>,
 }
 
 impl Equirect {
+    /// An equirect over `image` (width and height at least 1).
     pub fn new(image: Image) -> Self {
-        Equirect { image }
+        let texels = image.pixels.iter().map(|&p| Vec3A::from(p)).collect();
+        Equirect { image, texels }
+    }
+
+    /// The radiance image.
+    pub fn image(&self) -> &Image {
+        &self.image
     }
 
     pub fn width(&self) -> usize {
@@ -75,12 +84,14 @@ impl Equirect {
         let xi1 = if xi0 + 1 == w { 0 } else { xi0 + 1 };
         let yi0 = y0 as usize;
         let yi1 = (yi0 + 1).min(h - 1);
-        let p = &self.image.pixels;
+        let p = &self.texels;
         let r0 = yi0 * w;
         let r1 = yi1 * w;
-        let top = p[r0 + xi0] * (1.0 - tx) + p[r0 + xi1] * tx;
-        let bottom = p[r1 + xi0] * (1.0 - tx) + p[r1 + xi1] * tx;
-        top * (1.0 - ty) + bottom * ty
+        let (a, b) = (p[r0 + xi0], p[r0 + xi1]);
+        let (c, e) = (p[r1 + xi0], p[r1 + xi1]);
+        let top = a + (b - a) * tx;
+        let bottom = c + (e - c) * tx;
+        Vec3::from(top + (bottom - top) * ty)
     }
 
     /// Bilinear radiance in direction `d` (environment space).

@@ -83,7 +83,7 @@ fn sample_cdf(cdf: &[f32], u: f32) -> (usize, f32) {
 impl EnvSampler {
     pub fn new(eq: &Equirect) -> Self {
         let (w, h) = (eq.width(), eq.height());
-        let lum: Vec<f32> = eq.image.pixels.iter().map(|&c| luminance(c).max(0.0)).collect();
+        let lum: Vec<f32> = eq.image().pixels.iter().map(|&c| luminance(c).max(0.0)).collect();
         let mut weights = vec![0.0f32; w * h];
         for y in 0..h {
             let sin_theta = ((y as f32 + 0.5) / h as f32 * PI).sin();
