@@ -106,8 +106,10 @@ impl CubeLevel {
     }
 
     /// Texel at integer coordinates that may lie one texel off the face:
-    /// re-projected to the neighbouring face through the 3-D direction of
-    /// its centre on the extended face plane (seamless filtering).
+    /// the neighbouring face's bilinear value at the 3-D direction of the
+    /// texel's centre on the extended face plane (seamless filtering). The
+    /// re-projected point lies within a texel of the neighbour's edge, so a
+    /// bilinear clamped inside that face is exact to first order.
     fn texel_seamless(&self, face: usize, x: i32, y: i32) -> Vec3 {
         let n = self.size as i32;
         if x >= 0 && x < n && y >= 0 && y < n {
@@ -116,9 +118,20 @@ impl CubeLevel {
         let sc = (x as f32 + 0.5) / n as f32 * 2.0 - 1.0;
         let tc = (y as f32 + 0.5) / n as f32 * 2.0 - 1.0;
         let (f2, st) = dir_to_face(face_dir(face, sc, tc));
-        let xi = ((st.x * n as f32) as i32).clamp(0, n - 1);
-        let yi = ((st.y * n as f32) as i32).clamp(0, n - 1);
-        self.texel(f2, xi as usize, yi as usize)
+        self.bilinear_clamped(f2, st)
+    }
+
+    /// Bilinear within one face, clamping taps to the face (no neighbours).
+    fn bilinear_clamped(&self, face: usize, st: Vec2) -> Vec3 {
+        let n = self.size;
+        let fx = (st.x * n as f32 - 0.5).clamp(0.0, (n - 1) as f32);
+        let fy = (st.y * n as f32 - 0.5).clamp(0.0, (n - 1) as f32);
+        let (x0, y0) = (fx as usize, fy as usize);
+        let (tx, ty) = (fx - x0 as f32, fy - y0 as f32);
+        let (x1, y1) = ((x0 + 1).min(n - 1), (y0 + 1).min(n - 1));
+        let top = self.texel(face, x0, y0) * (1.0 - tx) + self.texel(face, x1, y0) * tx;
+        let bottom = self.texel(face, x0, y1) * (1.0 - tx) + self.texel(face, x1, y1) * tx;
+        top * (1.0 - ty) + bottom * ty
     }
 
     /// Seamless bilinear lookup in direction `d`.
@@ -133,8 +146,10 @@ impl CubeLevel {
     #[inline]
     pub fn bilinear_face(&self, face: usize, st: Vec2) -> Vec3 {
         let n = self.size as f32;
-        let fx = (st.x * n - 0.5).clamp(-1.0, n - 1.0);
-        let fy = (st.y * n - 0.5).clamp(-1.0, n - 1.0);
+        // s ∈ [0, 1] gives fx ∈ [−½, n − ½]: the taps reach one border
+        // texel on either side, never further.
+        let fx = (st.x * n - 0.5).clamp(-0.5, n - 0.5);
+        let fy = (st.y * n - 0.5).clamp(-0.5, n - 0.5);
         let x0 = crate::math::floor_fast(fx);
         let y0 = crate::math::floor_fast(fy);
         let tx = fx - x0;
