@@ -31,6 +31,24 @@ pub fn radical_inverse<const B: u32>(mut i: u32) -> f32 {
     (r as f32).min(1.0 - f32::EPSILON)
 }
 
+/// Second dimension of the Sobol' sequence (generator matrix of Joe & Kuo's
+/// first direction numbers): with [`radical_inverse_base2`] it forms a
+/// (0, 2)-sequence in base 2 — every dyadic box of the right volume holds
+/// exactly one point of every aligned block of 2^m points.
+#[inline]
+pub fn sobol_dim2(mut i: u32) -> f32 {
+    let mut r = 0u32;
+    let mut v = 1u32 << 31;
+    while i != 0 {
+        if i & 1 != 0 {
+            r ^= v;
+        }
+        i >>= 1;
+        v ^= v >> 1;
+    }
+    (r >> 8) as f32 * (1.0 / 16_777_216.0)
+}
+
 /// The i-th of n Hammersley points: (i/n, Φ₂(i)), as the lecture gives it.
 #[inline]
 pub fn hammersley(i: u32, n: u32) -> Vec2 {

@@ -21,7 +21,7 @@ fn equirect_convention() {
     assert!((dir_to_uv(Vec3::X).x - 0.75).abs() < 1e-5);
     assert!((dir_to_uv(-Vec3::X).x - 0.25).abs() < 1e-5);
     let z = dir_to_uv(Vec3::Z).x;
-    assert!(z < 1e-5 || z > 1.0 - 1e-5, "+Z sits on the seam, u = {z}");
+    assert!(!(1e-5..=1.0 - 1e-5).contains(&z), "+Z sits on the seam, u = {z}");
     assert!(dir_to_uv(Vec3::Y).y < 1e-5);
     assert!((dir_to_uv(-Vec3::Y).y - 1.0).abs() < 1e-5);
     // Round trip over the sphere.

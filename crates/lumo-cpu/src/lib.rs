@@ -11,7 +11,9 @@ use lumo_core::estimate::{coat_mirror, mc, reference, Mode, ShadingFrame};
 use lumo_core::glam::{Vec2, Vec3};
 use lumo_core::image::Image;
 use lumo_core::material::SurfacePoint;
-use lumo_core::sampling::{cranley_patterson, hammersley, pixel_rotation, radical_inverse, Rng};
+use lumo_core::sampling::{
+    cranley_patterson, hammersley, pixel_rotation, radical_inverse, radical_inverse_base2, sobol_dim2,
+};
 use lumo_core::scene::Scene;
 use rayon::prelude::*;
 
@@ -24,6 +26,14 @@ pub const TILE: usize = 16;
 const DIM_SUBPIXEL: u32 = 0;
 const DIM_DIFFUSE: u32 = 1;
 const DIM_SPECULAR: u32 = 2;
+const DIM_ENV_DIR: u32 = 3;
+const DIM_BRDF_DIR: u32 = 4;
+const DIM_LOBE: u32 = 5;
+
+#[inline]
+fn wrap01(x: f32) -> f32 {
+    cranley_patterson(Vec2::new(x, 0.0), Vec2::ZERO).x
+}
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderSettings {
@@ -186,13 +196,33 @@ pub fn render_pixel(
             acc / k_total as f32
         }
         Mode::Reference => {
+            // Randomised quasi-Monte Carlo, multi-sample MIS: even samples
+            // draw from the environment, odd ones from the BRDF (balance
+            // heuristic with c_env = n_env/N). Each strategy's j-th sample
+            // takes its direction from the j-th point of the (0, 2)-sequence
+            // (Φ₂(j), Sobol₂(j)) and its lobe choice from Φ₃(j), all
+            // Cranley-Patterson rotated per pixel and strategy: every sample is
+            // uniformly distributed (unbiased) and each strategy's samples are
+            // stratified. Sub-pixel positions use the Halton (3, 5) points of k.
             let n = settings.reference_spp.max(1);
-            let mut rng = Rng::new(seed as u64, ((yu as u64) << 32) | xu as u64);
+            let env_ok = env.sampler.is_valid();
+            let n_env = if env_ok { n.div_ceil(2) } else { 0 };
+            let c_env = n_env as f32 / n as f32;
+            let r_env = pixel_rotation(seed, xu, yu, DIM_ENV_DIR);
+            let r_brdf = pixel_rotation(seed, xu, yu, DIM_BRDF_DIR);
+            let r_lobe = pixel_rotation(seed, xu, yu, DIM_LOBE).x;
             let mut acc = Vec3::ZERO;
             for k in 0..n {
                 match surface(k) {
                     Err(bg) => acc += bg,
-                    Ok((sp, sf)) => acc += reference::sample(env, &sp, &sf, &mut rng),
+                    Ok((sp, sf)) => {
+                        let use_env = env_ok && k % 2 == 0;
+                        let j = if env_ok { k / 2 } else { k };
+                        let p = Vec2::new(radical_inverse_base2(j), sobol_dim2(j));
+                        let u = cranley_patterson(p, if use_env { r_env } else { r_brdf });
+                        let lobe = wrap01(radical_inverse::<3>(j) + r_lobe);
+                        acc += reference::sample_strategy(env, &sp, &sf, use_env, c_env, lobe, u);
+                    }
                 }
             }
             acc / n as f32

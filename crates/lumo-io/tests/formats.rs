@@ -63,9 +63,9 @@ fn test_image(w: usize, h: usize) -> Image {
 fn assert_rgbe_close(orig: &Image, got: &Image) {
     assert_eq!((orig.width, orig.height), (got.width, got.height));
     for (i, (a, b)) in orig.pixels.iter().zip(&got.pixels).enumerate() {
-        // RGBE keeps 8 bits relative to the largest channel, rounded: error <= max/512.
+        // RGBE steps are 2^e/256 with max < 2^e <= 2·max; rounding errs by half a step: <= max/256.
         let m = a.max_element();
-        let tol = m / 512.0 * 1.0001 + 1e-30;
+        let tol = m / 256.0 * 1.0001 + 1e-30;
         for c in 0..3 {
             assert!(
                 (a[c] - b[c]).abs() <= tol,

@@ -41,7 +41,7 @@ pub fn face_dir(face: usize, sc: f32, tc: f32) -> Vec3 {
 }
 
 /// Direction → (face, (s, t) ∈ [0, 1]²).
-#[inline]
+#[inline(always)]
 pub fn dir_to_face(d: Vec3) -> (usize, Vec2) {
     let a = d.abs();
     let (face, ma, sc, tc) = if a.x >= a.y && a.x >= a.z {
@@ -143,7 +143,7 @@ impl CubeLevel {
 
     /// Seamless bilinear lookup at face coordinates (s, t) ∈ [0, 1]²;
     /// texel (x, y) sits at ((x + ½)/n, (y + ½)/n).
-    #[inline]
+    #[inline(always)]
     pub fn bilinear_face(&self, face: usize, st: Vec2) -> Vec3 {
         let n = self.size as f32;
         // s ∈ [0, 1] gives fx ∈ [−½, n − ½]: the taps reach one border
@@ -258,7 +258,7 @@ impl CubeMap {
     }
 
     /// Seamless trilinear lookup at a fractional level of detail.
-    #[inline]
+    #[inline(always)]
     pub fn trilinear(&self, d: Vec3, lod: f32) -> Vec3 {
         let max = (self.levels.len() - 1) as f32;
         let lod = lod.clamp(0.0, max);

@@ -24,7 +24,7 @@ use crate::material::SurfacePoint;
 use crate::sampling::{
     cosine_hemisphere, cosine_hemisphere_pdf, ggx_vndf_pdf, ggx_vndf_sample, half_to_light_pdf, reflect, Rng,
 };
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 /// Probability of choosing the specular lobe in BRDF sampling.
 #[inline]
@@ -61,9 +61,15 @@ pub fn brdf_pdf(sp: &SurfacePoint, v: Vec3, l: Vec3) -> f32 {
 /// Draw l from the BRDF mixture (local frame); `None` when below the horizon.
 #[inline]
 pub fn brdf_sample(sp: &SurfacePoint, v: Vec3, rng: &mut Rng) -> Option<Vec3> {
-    let ps = specular_probability(sp, v.z);
     let choose = rng.next_f32();
     let u = rng.next_vec2();
+    brdf_sample_with(sp, v, choose, u)
+}
+
+/// [`brdf_sample`] from explicit uniforms: `choose` picks the lobe, `u` the direction.
+#[inline]
+pub fn brdf_sample_with(sp: &SurfacePoint, v: Vec3, choose: f32, u: Vec2) -> Option<Vec3> {
+    let ps = specular_probability(sp, v.z);
     let l = if choose < ps {
         let h = match sp.distribution {
             Distribution::Ggx => ggx_vndf_sample(u, v, sp.alpha).dir,
@@ -79,16 +85,44 @@ pub fn brdf_sample(sp: &SurfacePoint, v: Vec3, rng: &mut Rng) -> Option<Vec3> {
 /// One reference sample at a shading point (the coat's exact mirror term
 /// included, so the mean of samples is the full reflected radiance).
 pub fn sample(env: &Environment, sp: &SurfacePoint, sf: &ShadingFrame, rng: &mut Rng) -> Vec3 {
-    let use_env = env.sampler.is_valid() && rng.next_f32() < 0.5;
-    let p_env_choice = if env.sampler.is_valid() { 0.5 } else { 0.0 };
+    let strategy = rng.next_f32();
+    let lobe = rng.next_f32();
+    let u = rng.next_vec2();
+    sample_with(env, sp, sf, strategy, lobe, u)
+}
+
+/// [`sample`] from explicit uniforms — `strategy` picks environment or BRDF
+/// sampling, `lobe` the BRDF lobe, `u` the direction — so a renderer can
+/// feed stratified (randomised quasi-Monte Carlo) points.
+pub fn sample_with(env: &Environment, sp: &SurfacePoint, sf: &ShadingFrame, strategy: f32, lobe: f32, u: Vec2) -> Vec3 {
+    let c_env = if env.sampler.is_valid() { 0.5 } else { 0.0 };
+    sample_strategy(env, sp, sf, strategy < c_env, c_env, lobe, u)
+}
+
+/// One sample of a fixed strategy (`use_env`) of the multi-sample balance
+/// heuristic (Veach 1997, eq. 9.12) where a fraction `c_env` of all samples
+/// draws from the environment and the rest from the BRDF:
+/// f L (n·l) / (c_env p_env + (1 − c_env) p_brdf). Averaged over all samples
+/// (in those proportions) it is unbiased, and it equals the one-sample
+/// estimator when the strategy is drawn with probability `c_env`.
+pub fn sample_strategy(
+    env: &Environment,
+    sp: &SurfacePoint,
+    sf: &ShadingFrame,
+    use_env: bool,
+    c_env: f32,
+    lobe: f32,
+    u: Vec2,
+) -> Vec3 {
+    let p_env_choice = c_env;
     let l_world;
     let l_local;
     if use_env {
-        let (d, _) = env.sample(rng.next_vec2());
+        let (d, _) = env.sample(u);
         l_world = d;
         l_local = sf.frame.to_local(d);
     } else {
-        match brdf_sample(sp, sf.v, rng) {
+        match brdf_sample_with(sp, sf.v, lobe, u) {
             Some(l) => {
                 l_local = l;
                 l_world = sf.frame.to_world(l);
