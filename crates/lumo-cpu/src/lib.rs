@@ -203,7 +203,7 @@ pub fn render_pixel(
             // (Φ₂(j), Sobol₂(j)) and its lobe choice from Φ₃(j), all
             // Cranley-Patterson rotated per pixel and strategy: every sample is
             // uniformly distributed (unbiased) and each strategy's samples are
-            // stratified. Sub-pixel positions use the Halton (3, 5) points of k.
+            // stratified. Sub-pixel positions: the Halton (3, 5) points of j.
             let n = settings.reference_spp.max(1);
             let env_ok = env.sampler.is_valid();
             let n_env = if env_ok { n.div_ceil(2) } else { 0 };
@@ -213,11 +213,13 @@ pub fn render_pixel(
             let r_lobe = pixel_rotation(seed, xu, yu, DIM_LOBE).x;
             let mut acc = Vec3::ZERO;
             for k in 0..n {
-                match surface(k) {
+                let use_env = env_ok && k % 2 == 0;
+                let j = if env_ok { k / 2 } else { k };
+                // Both strategies' j-th samples share sub-pixel point j, so
+                // each strategy sees a whole stratified set of positions.
+                match surface(j) {
                     Err(bg) => acc += bg,
                     Ok((sp, sf)) => {
-                        let use_env = env_ok && k % 2 == 0;
-                        let j = if env_ok { k / 2 } else { k };
                         let p = Vec2::new(radical_inverse_base2(j), sobol_dim2(j));
                         let u = cranley_patterson(p, if use_env { r_env } else { r_brdf });
                         let lobe = wrap01(radical_inverse::<3>(j) + r_lobe);
