@@ -2,6 +2,7 @@
 //! lumo-cpu together; every formula lives in lumo-core.
 
 mod bench;
+mod compare;
 mod env;
 mod furnace;
 mod info;
@@ -58,6 +59,8 @@ enum Command {
     Info(info::InfoArgs),
     /// Benchmark the CPU renderer.
     Bench(bench::BenchArgs),
+    /// Error metrics of a linear image against a reference (relative RMSE, bias, ...).
+    Compare(compare::CompareArgs),
 }
 
 fn main() -> ExitCode {
@@ -91,6 +94,7 @@ fn main() -> ExitCode {
         Command::Furnace(a) => furnace::run(a),
         Command::Info(a) => info::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Compare(a) => compare::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -328,3 +328,66 @@ fn furnace_table_has_no_energy_gain() {
     let row = out.lines().find(|l| l.starts_with("white-diffuse")).unwrap();
     assert_eq!(row.matches("1.0000").count(), 8, "{row}");
 }
+
+#[test]
+fn scene_with_png_masks_and_a_missing_mask() {
+    let d = scratch("masks");
+    // A 4×2 mask: left half 0, right half 1 (first channel is the value).
+    let mut rgb = Vec::new();
+    for _y in 0..2 {
+        for x in 0..4 {
+            let v = if x < 2 { 0u8 } else { 255 };
+            rgb.extend_from_slice(&[v, v, v]);
+        }
+    }
+    lumo_io::png::write_png_srgb8(&d.join("input-mask.png"), 4, 2, &rgb).unwrap();
+    let scene = |mask: &str| {
+        format!(
+            r#"
+[camera]
+position = [0, 0, 5]
+target = [0, 0, 0]
+vfov = 30
+[image]
+width = 24
+height = 24
+[[sphere]]
+center = [0, 0, 0]
+radius = 1
+material = "m"
+[materials.m]
+preset = "gold"
+roughness_mask = "{mask}"
+clearcoat_mask = "checker:4"
+"#
+        )
+    };
+    std::fs::write(d.join("ok.toml"), scene("input-mask.png")).unwrap();
+    let o = lumo(
+        &d,
+        &["render", "--scene", "ok.toml", "--spp", "4", "-o", "ok.exr", "-q"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(d.join("ok.exr").exists());
+    std::fs::remove_file(d.join("ok.exr")).unwrap();
+    std::fs::write(d.join("bad.toml"), scene("absent-mask.png")).unwrap();
+    let o = lumo(&d, &["render", "--scene", "bad.toml", "-o", "bad.png"]);
+    assert_fails(&o, &["absent-mask.png", "no such file"], &d);
+}
+
+#[test]
+fn compare_reports_relative_rmse() {
+    let d = scratch("compare");
+    let a = lumo_core::image::Image::filled(8, 4, lumo_core::glam::Vec3::splat(2.0));
+    let b = lumo_core::image::Image::filled(8, 4, lumo_core::glam::Vec3::splat(2.2));
+    lumo_io::exr::write_exr(&d.join("input-a.exr"), &a).unwrap();
+    lumo_io::exr::write_exr(&d.join("input-b.exr"), &b).unwrap();
+    let o = lumo(&d, &["compare", "input-b.exr", "input-a.exr"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("relative RMSE          10.0000 %"), "{out}");
+    let small = lumo_core::image::Image::filled(4, 4, lumo_core::glam::Vec3::ONE);
+    lumo_io::exr::write_exr(&d.join("input-c.exr"), &small).unwrap();
+    let o = lumo(&d, &["compare", "input-c.exr", "input-a.exr"]);
+    assert_fails(&o, &["input-c.exr", "differs"], &d);
+}

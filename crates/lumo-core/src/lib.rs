@@ -13,6 +13,7 @@ pub mod image;
 pub mod mask;
 pub mod material;
 pub mod math;
+pub mod metrics;
 pub mod sampling;
 pub mod scene;
 pub mod tonemap;

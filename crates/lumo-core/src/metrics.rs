@@ -1,0 +1,77 @@
+//! Image error metrics for comparing renders (mc against reference, CPU
+//! against GPU, lumo against another renderer). All pool the three channels
+//! of every pixel and accumulate in f64.
+
+use crate::image::Image;
+
+/// Errors of `test` against `reference`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ImageErrors {
+    /// √(mean (t − r)²).
+    pub rmse: f64,
+    /// √(Σ (t − r)² / Σ r²): the RMSE relative to the reference's RMS value.
+    pub relative_rmse: f64,
+    /// √(mean ((t − r)/(|r| + ε))²) with ε = 0.01: per-value relative error,
+    /// dominated by the worst pixels.
+    pub relative_rms_per_value: f64,
+    /// Median of |t − r| / (|r| + ε).
+    pub median_relative: f64,
+    /// mean(t) / mean(r) − 1: a global bias.
+    pub mean_bias: f64,
+    pub max_abs: f64,
+}
+
+/// ε in the per-value relative errors, so black pixels do not divide by 0.
+pub const RELATIVE_EPSILON: f64 = 0.01;
+
+/// Compare two images of the same size; `None` when the sizes differ.
+pub fn compare(test: &Image, reference: &Image) -> Option<ImageErrors> {
+    if (test.width, test.height) != (reference.width, reference.height) || test.pixels.is_empty() {
+        return None;
+    }
+    let (mut se, mut sr2, mut st, mut sr, mut max_abs, mut srel2) = (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let mut rel = Vec::with_capacity(test.pixels.len() * 3);
+    for (t, r) in test.pixels.iter().zip(&reference.pixels) {
+        for c in 0..3 {
+            let (tv, rv) = (t[c] as f64, r[c] as f64);
+            let d = tv - rv;
+            se += d * d;
+            sr2 += rv * rv;
+            st += tv;
+            sr += rv;
+            max_abs = max_abs.max(d.abs());
+            let q = d / (rv.abs() + RELATIVE_EPSILON);
+            srel2 += q * q;
+            rel.push(q.abs());
+        }
+    }
+    let n = rel.len() as f64;
+    rel.sort_by(f64::total_cmp);
+    Some(ImageErrors {
+        rmse: (se / n).sqrt(),
+        relative_rmse: if sr2 > 0.0 { (se / sr2).sqrt() } else { f64::INFINITY },
+        relative_rms_per_value: (srel2 / n).sqrt(),
+        median_relative: rel[rel.len() / 2],
+        mean_bias: if sr != 0.0 { st / sr - 1.0 } else { 0.0 },
+        max_abs,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    #[test]
+    fn metrics_of_known_differences() {
+        let r = Image::filled(4, 4, Vec3::splat(2.0));
+        let t = Image::filled(4, 4, Vec3::splat(2.2));
+        let e = compare(&t, &r).unwrap();
+        assert!((e.rmse - 0.2).abs() < 1e-6);
+        assert!((e.relative_rmse - 0.1).abs() < 1e-6);
+        assert!((e.mean_bias - 0.1).abs() < 1e-6);
+        assert!((e.median_relative - 0.2 / 2.01).abs() < 1e-6);
+        assert!(compare(&t, &Image::filled(2, 2, Vec3::ONE)).is_none());
+        assert_eq!(compare(&r, &r).unwrap().relative_rmse, 0.0);
+    }
+}
