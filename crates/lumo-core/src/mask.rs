@@ -97,24 +97,12 @@ impl MaskImage {
     /// Bilinear lookup with texel (x, y) at ((x + 0.5)/W, (y + 0.5)/H),
     /// wrapping in u and clamping in v.
     pub fn bilinear(&self, u: f32, v: f32) -> f32 {
-        let (w, h) = (self.width, self.height);
-        if w == 0 || h == 0 {
+        if self.width == 0 || self.height == 0 {
             return 0.0;
         }
-        let fx = u * w as f32 - 0.5;
-        let fy = (v * h as f32 - 0.5).clamp(0.0, (h - 1) as f32);
-        let x0 = fx.floor();
-        let tx = fx - x0;
-        let y0 = fy.floor();
-        let ty = fy - y0;
-        let xi0 = (x0 as i64).rem_euclid(w as i64) as usize;
-        let xi1 = (xi0 + 1) % w;
-        let yi0 = y0 as usize;
-        let yi1 = (yi0 + 1).min(h - 1);
-        let at = |x: usize, y: usize| self.values[y * w + x];
-        let top = at(xi0, yi0) * (1.0 - tx) + at(xi1, yi0) * tx;
-        let bottom = at(xi0, yi1) * (1.0 - tx) + at(xi1, yi1) * tx;
-        top * (1.0 - ty) + bottom * ty
+        let t = crate::math::BilinearTaps::wrap_u(u, v, self.width, self.height);
+        let [a, b, c, d] = t.index.map(|i| self.values[i]);
+        t.blend(a, b, c, d)
     }
 }
 

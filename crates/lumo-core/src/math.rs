@@ -70,6 +70,57 @@ pub fn log2_fast(x: f32) -> f32 {
     e as f32 + p
 }
 
+/// The four texels and weights of a bilinear lookup at (u, v) ∈ [0, 1]² in a
+/// W×H lat-long grid, with texel (x, y) at ((x + ½)/W, (y + ½)/H), wrapping
+/// in u and clamping in v — the convention of every equirect-shaped map
+/// (environments, masks), as a GPU sampler with repeat/clamp addressing.
+#[derive(Clone, Copy, Debug)]
+pub struct BilinearTaps {
+    /// Row-major indices of the texels at (x0, y0), (x1, y0), (x0, y1), (x1, y1).
+    pub index: [usize; 4],
+    pub tx: f32,
+    pub ty: f32,
+}
+
+impl BilinearTaps {
+    /// Taps for `u` ∈ [0, 1] (values slightly outside wrap), `v` clamped; `w`, `h` ≥ 1.
+    #[inline]
+    pub fn wrap_u(u: f32, v: f32, w: usize, h: usize) -> Self {
+        let fx = u * w as f32 - 0.5;
+        let fy = (v * h as f32 - 0.5).clamp(0.0, (h - 1) as f32);
+        let x0 = floor_fast(fx);
+        let y0 = floor_fast(fy);
+        // u ∈ [0, 1] puts x0 in [−1, W−1]: wrap with a compare, not a division.
+        let xi = x0 as i64;
+        let xi0 = if xi < 0 {
+            (xi.rem_euclid(w as i64)) as usize
+        } else if xi >= w as i64 {
+            (xi as usize) % w
+        } else {
+            xi as usize
+        };
+        let xi1 = if xi0 + 1 == w { 0 } else { xi0 + 1 };
+        let yi0 = y0 as usize;
+        let yi1 = (yi0 + 1).min(h - 1);
+        BilinearTaps {
+            index: [yi0 * w + xi0, yi0 * w + xi1, yi1 * w + xi0, yi1 * w + xi1],
+            tx: fx - x0,
+            ty: fy - y0,
+        }
+    }
+
+    /// Blend four texel values with these taps' weights.
+    #[inline]
+    pub fn blend<T>(&self, a: T, b: T, c: T, d: T) -> T
+    where
+        T: Copy + std::ops::Add<Output = T> + std::ops::Sub<Output = T> + std::ops::Mul<f32, Output = T>,
+    {
+        let top = a + (b - a) * self.tx;
+        let bottom = c + (d - c) * self.tx;
+        top + (bottom - top) * self.ty
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -297,6 +297,23 @@ pub fn ggx_vndf_pdf(v: Vec3, h: Vec3, alpha: f32) -> f32 {
     g1_smith_ggx(v.z, alpha) * v.dot(h).max(0.0) * d_ggx_local(h, alpha) / v.z
 }
 
+/// Box filter of `f` over texel (x, y) of a `w`×`h` grid: the mean of
+/// `k`×`k` stratified samples at cell centres, `f` taking the continuous
+/// coordinates (s, t) ∈ [0, 1]² of the whole grid. Used to rasterise
+/// analytic maps and to resample one map into another.
+pub fn texel_box_mean(x: usize, y: usize, w: usize, h: usize, k: usize, f: impl Fn(f32, f32) -> Vec3) -> Vec3 {
+    let k = k.max(1);
+    let mut acc = Vec3::ZERO;
+    for j in 0..k {
+        for i in 0..k {
+            let s = (x as f32 + (i as f32 + 0.5) / k as f32) / w as f32;
+            let t = (y as f32 + (j as f32 + 0.5) / k as f32) / h as f32;
+            acc += f(s, t);
+        }
+    }
+    acc / (k * k) as f32
+}
+
 /// Mirror `v` about `h`: l = 2 (v·h) h − v.
 #[inline]
 pub fn reflect(v: Vec3, h: Vec3) -> Vec3 {

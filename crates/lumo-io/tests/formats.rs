@@ -522,3 +522,69 @@ fn exr_dwa_files_go_through_the_dwa_decoder() {
         );
     }
 }
+
+/// Every lossless compression the `exr` crate writes reads back exactly
+/// (f32 and f16 scanline images); lossy PXR24 (f32 → 24 bits) and B44
+/// (f16 4×4 blocks) within their stated precision.
+#[test]
+fn exr_compressions_round_trip() {
+    use exr::prelude::*;
+    let dir = scratch("exr-compressions");
+    let (w, h) = (45usize, 19usize);
+    let val = |x: usize, y: usize| (x as f32 * 0.125, y as f32 * 0.5 + 0.25, 1.0 + (x * y) as f32 * 0.0625);
+    for (name, compression, lossless, half_only) in [
+        ("uncompressed", Compression::Uncompressed, true, false),
+        ("rle", Compression::RLE, true, false),
+        ("zips", Compression::ZIP1, true, false),
+        ("zip", Compression::ZIP16, true, false),
+        ("piz", Compression::PIZ, true, false),
+        ("pxr24", Compression::PXR24, false, false),
+        ("b44", Compression::B44, false, true),
+        ("b44a", Compression::B44A, false, true),
+    ] {
+        let path = dir.join(format!("{name}.exr"));
+        let encoding = Encoding {
+            compression,
+            blocks: Blocks::ScanLines,
+            line_order: LineOrder::Increasing,
+        };
+        if half_only {
+            let channels = SpecificChannels::rgb(|p: Vec2<usize>| {
+                let (r, g, b) = val(p.x(), p.y());
+                (f16::from_f32(r), f16::from_f32(g), f16::from_f32(b))
+            });
+            Image::from_layer(Layer::new((w, h), LayerAttributes::named("x"), encoding, channels))
+                .write()
+                .to_file(&path)
+                .unwrap();
+        } else {
+            let channels = SpecificChannels::rgb(|p: Vec2<usize>| val(p.x(), p.y()));
+            Image::from_layer(Layer::new((w, h), LayerAttributes::named("x"), encoding, channels))
+                .write()
+                .to_file(&path)
+                .unwrap();
+        }
+        let got = read_exr(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!((got.width, got.height), (w, h), "{name}");
+        for y in 0..h {
+            for x in 0..w {
+                let (r, g, b) = val(x, y);
+                let want = Vec3::new(r, g, b);
+                let p = got.get(x, y);
+                // The test values are exact in f16 (multiples of 1/16 below
+                // 2^11), so half channels are exact too. PXR24 keeps 15
+                // mantissa bits (relative 2^-15); B44 stores each 4×4 block
+                // of halves as 6-bit differences in a log-like space, an
+                // error of up to about 2 % of the value here.
+                let tol = if lossless {
+                    0.0
+                } else if half_only {
+                    0.03 * want.max_element()
+                } else {
+                    want.max_element() * 3.1e-5
+                };
+                assert!((p - want).abs().max_element() <= tol, "{name} ({x},{y}): {p} vs {want}");
+            }
+        }
+    }
+}

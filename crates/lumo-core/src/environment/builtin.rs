@@ -11,6 +11,7 @@ use crate::image::Image;
 use glam::Vec3;
 
 use super::equirect::uv_to_dir;
+use crate::sampling::texel_box_mean;
 use glam::Vec2;
 
 pub const BUILTIN_NAMES: [&str; 3] = ["sky", "white", "axes"];
@@ -58,15 +59,8 @@ pub fn rasterize(width: usize, ss: usize, f: impl Fn(Vec3) -> Vec3) -> Image {
     let mut img = Image::filled(width, height, Vec3::ZERO);
     for y in 0..height {
         for x in 0..width {
-            let mut acc = Vec3::ZERO;
-            for j in 0..ss {
-                for i in 0..ss {
-                    let u = (x as f32 + (i as f32 + 0.5) / ss as f32) / width as f32;
-                    let v = (y as f32 + (j as f32 + 0.5) / ss as f32) / height as f32;
-                    acc += f(uv_to_dir(Vec2::new(u, v)));
-                }
-            }
-            img.set(x, y, acc / (ss * ss) as f32);
+            let mean = texel_box_mean(x, y, width, height, ss, |u, v| f(uv_to_dir(Vec2::new(u, v))));
+            img.set(x, y, mean);
         }
     }
     img

@@ -188,16 +188,9 @@ impl CubeMap {
             let mut out = Vec::with_capacity(size * size);
             for y in 0..size {
                 for x in 0..size {
-                    let mut acc = Vec3::ZERO;
-                    for j in 0..k {
-                        for i in 0..k {
-                            let s = (x as f32 + (i as f32 + 0.5) / k as f32) / size as f32;
-                            let t = (y as f32 + (j as f32 + 0.5) / k as f32) / size as f32;
-                            let d = face_dir(f, 2.0 * s - 1.0, 2.0 * t - 1.0).normalize();
-                            acc += eq.lookup(d);
-                        }
-                    }
-                    out.push(acc / (k * k) as f32);
+                    out.push(crate::sampling::texel_box_mean(x, y, size, size, k, |s, t| {
+                        eq.lookup(face_dir(f, 2.0 * s - 1.0, 2.0 * t - 1.0).normalize())
+                    }));
                 }
             }
             out

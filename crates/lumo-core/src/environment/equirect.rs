@@ -12,7 +12,7 @@
 //! clamped in v.
 
 use crate::image::Image;
-use crate::math::{acos_fast, atan2_fast, floor_fast};
+use crate::math::{acos_fast, atan2_fast, BilinearTaps};
 use glam::{Vec2, Vec3, Vec3A};
 use std::f32::consts::{PI, TAU};
 
@@ -65,33 +65,9 @@ impl Equirect {
     /// Bilinear lookup at (u, v), wrapping in u, clamped in v.
     #[inline]
     pub fn bilinear(&self, uv: Vec2) -> Vec3 {
-        let (w, h) = (self.image.width, self.image.height);
-        let fx = uv.x * w as f32 - 0.5;
-        let fy = (uv.y * h as f32 - 0.5).clamp(0.0, (h - 1) as f32);
-        let x0 = floor_fast(fx);
-        let tx = fx - x0;
-        let y0 = floor_fast(fy);
-        let ty = fy - y0;
-        // u ∈ [0, 1] puts x0 in [−1, W−1]: wrap with a compare, not a division.
-        let xi = x0 as i64;
-        let xi0 = if xi < 0 {
-            (xi + w as i64).max(0) as usize
-        } else if xi >= w as i64 {
-            (xi as usize) % w
-        } else {
-            xi as usize
-        };
-        let xi1 = if xi0 + 1 == w { 0 } else { xi0 + 1 };
-        let yi0 = y0 as usize;
-        let yi1 = (yi0 + 1).min(h - 1);
-        let p = &self.texels;
-        let r0 = yi0 * w;
-        let r1 = yi1 * w;
-        let (a, b) = (p[r0 + xi0], p[r0 + xi1]);
-        let (c, e) = (p[r1 + xi0], p[r1 + xi1]);
-        let top = a + (b - a) * tx;
-        let bottom = c + (e - c) * tx;
-        Vec3::from(top + (bottom - top) * ty)
+        let t = BilinearTaps::wrap_u(uv.x, uv.y, self.image.width, self.image.height);
+        let [a, b, c, d] = t.index.map(|i| self.texels[i]);
+        Vec3::from(t.blend(a, b, c, d))
     }
 
     /// Bilinear radiance in direction `d` (environment space).
