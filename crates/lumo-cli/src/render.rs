@@ -1,7 +1,7 @@
 //! `lumo render`.
 
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use lumo_core::brdf::BrdfModel;
 use lumo_core::estimate::Mode;
 use lumo_core::image::Image;
@@ -9,6 +9,7 @@ use lumo_core::scene::Scene;
 use lumo_core::tonemap::{to_display_srgb8, Tonemap};
 use lumo_cpu::RenderSettings;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 #[derive(Args, Debug)]
@@ -202,18 +203,24 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
 
     let pool = build_pool(args.threads)?;
     let total = (scene.width * scene.height) as u64;
-    let bar = if args.quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(total)
-    };
+    // The bar stays hidden for the first half second, so quick renders print
+    // nothing but their summary line; longer ones show progress on stderr.
+    let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());
     bar.set_style(
         ProgressStyle::with_template("{spinner} rendering [{bar:40}] {percent}% {elapsed} (eta {eta})")
             .unwrap_or_else(|_| ProgressStyle::default_bar())
             .progress_chars("=> "),
     );
+    let shown = AtomicBool::new(args.quiet);
     let start = Instant::now();
-    let img = pool.install(|| lumo_cpu::render(&scene, &env, &settings, &|n| bar.inc(n as u64)));
+    let progress = |n: usize| {
+        bar.inc(n as u64);
+        if !shown.load(Ordering::Relaxed) && start.elapsed().as_millis() >= 500 && !shown.swap(true, Ordering::Relaxed)
+        {
+            bar.set_draw_target(ProgressDrawTarget::stderr());
+        }
+    };
+    let img = pool.install(|| lumo_cpu::render(&scene, &env, &settings, &progress));
     bar.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
     write_image(&output, &img, args.exposure, args.tonemap)?;
