@@ -59,6 +59,29 @@ pub fn run(args: InfoArgs) -> Result<(), String> {
         "brightest       texel ({}, {}), direction ({:.4}, {:.4}, {:.4}), azimuth {azimuth:.1}° from -Z towards +X, elevation {elevation:.1}°",
         brightest.0, brightest.1, d.x, d.y, d.z
     );
+    match lumo_core::environment::sun::estimate_sun(&eq) {
+        Some(sun) => {
+            let d = sun.direction;
+            let e = sun.irradiance;
+            crate::outln!(
+                "sun             direction ({:.4}, {:.4}, {:.4}), elevation {:.1}°, {} texels, radius {:.2}°",
+                d.x,
+                d.y,
+                d.z,
+                d.y.clamp(-1.0, 1.0).asin().to_degrees(),
+                sun.texels,
+                sun.angular_radius().to_degrees()
+            );
+            crate::outln!(
+                "sun irradiance  ({:.4}, {:.4}, {:.4}) W/m² per pixel unit at normal incidence = {:.1} lux (683 lm/W · Y)",
+                e.x,
+                e.y,
+                e.z,
+                lumo_core::units::to_photometric(e)
+            );
+        }
+        None => crate::outln!("sun             none found (no compact region far brighter than the sky)"),
+    }
     if w != 2 * h {
         eprintln!(
             "lumo: warning: {}: aspect is not 2:1; lumo treats it as equirectangular",

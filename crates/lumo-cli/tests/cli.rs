@@ -391,3 +391,64 @@ fn compare_reports_relative_rmse() {
     let o = lumo(&d, &["compare", "input-c.exr", "input-a.exr"]);
     assert_fails(&o, &["input-c.exr", "differs"], &d);
 }
+
+#[test]
+fn scene_lights_parse_render_and_fail_clearly() {
+    let d = scratch("lights");
+    let base = r#"
+[camera]
+position = [0, 0, 5]
+target = [0, 0, 0]
+[image]
+width = 16
+height = 16
+[environment]
+builtin = "white"
+nits = 683
+[[sphere]]
+center = [0, 0, 0]
+radius = 1
+material = "gold"
+"#;
+    let good = format!(
+        "{base}{}",
+        r#"
+[[light]]
+type = "directional"
+direction = [0, -1, 0]
+illuminance = 100000
+[[light]]
+type = "point"
+position = [0, 3, 3]
+lumens = 800
+color = [1, 0.9, 0.8]
+[[light]]
+type = "spot"
+position = [0, 3, 3]
+direction = [0, -1, -1]
+flux = 50
+inner_angle = 15
+outer_angle = 25
+"#
+    );
+    std::fs::write(d.join("good.toml"), good).unwrap();
+    let o = lumo(
+        &d,
+        &["render", "--scene", "good.toml", "--spp", "2", "-o", "good.exr", "-q"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = lumo_io::exr::read_exr(&d.join("good.exr")).unwrap();
+    assert!(img.pixels.iter().all(|p| p.is_finite()));
+    std::fs::remove_file(d.join("good.exr")).unwrap();
+    for (name, light, needle) in [
+        ("two.toml", "type = \"point\"\nposition = [0, 1, 0]\nflux = 1\nlumens = 2\n", "exactly one"),
+        ("kind.toml", "type = \"area\"\nposition = [0, 1, 0]\nflux = 1\n", "area"),
+        ("nopos.toml", "type = \"point\"\nflux = 1\n", "position"),
+        ("angles.toml", "type = \"spot\"\nposition = [0, 1, 0]\ndirection = [0, -1, 0]\nflux = 1\ninner_angle = 40\nouter_angle = 20\n", "angles"),
+        ("neg.toml", "type = \"directional\"\ndirection = [0, -1, 0]\nirradiance = -3\n", "irradiance"),
+    ] {
+        std::fs::write(d.join(name), format!("{base}[[light]]\n{light}")).unwrap();
+        let o = lumo(&d, &["render", "--scene", name, "-o", "bad.png"]);
+        assert_fails(&o, &[name, "light 1", needle], &d);
+    }
+}

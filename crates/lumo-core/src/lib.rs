@@ -10,6 +10,7 @@ pub mod environment;
 pub mod estimate;
 pub mod furnace;
 pub mod image;
+pub mod light;
 pub mod mask;
 pub mod material;
 pub mod math;
@@ -17,5 +18,6 @@ pub mod metrics;
 pub mod sampling;
 pub mod scene;
 pub mod tonemap;
+pub mod units;
 
 pub use glam;

@@ -116,6 +116,8 @@ pub struct Scene {
     /// Named materials; spheres index into this list.
     pub materials: Vec<(String, Material)>,
     pub brdf: BrdfModel,
+    /// Punctual lights, beside the environment.
+    pub lights: Vec<crate::light::Light>,
 }
 
 impl Scene {
@@ -187,6 +189,7 @@ impl Scene {
             spheres,
             materials,
             brdf: BrdfModel::CookTorrance,
+            lights: Vec::new(),
         }
     }
 
@@ -238,6 +241,7 @@ impl Scene {
             spheres,
             materials,
             brdf: BrdfModel::CookTorrance,
+            lights: Vec::new(),
         }
     }
 }

@@ -7,7 +7,7 @@
 //! position — the Halton (3, 5) points, Cranley-Patterson rotated per pixel.
 
 use lumo_core::environment::Environment;
-use lumo_core::estimate::{coat_mirror, mc, reference, Mode, ShadingFrame};
+use lumo_core::estimate::{coat_mirror, mc, punctual, reference, Mode, ShadingFrame};
 use lumo_core::glam::{Vec2, Vec3};
 use lumo_core::image::Image;
 use lumo_core::material::SurfacePoint;
@@ -155,7 +155,7 @@ pub fn render_pixel(
     let seed = settings.seed;
     let rot_px = pixel_rotation(seed, xu, yu, DIM_SUBPIXEL);
     let origin = rays.origin();
-    let surface = |k: u32| -> Result<(SurfacePoint, ShadingFrame), Vec3> {
+    let surface = |k: u32| -> Result<(SurfacePoint, ShadingFrame, Vec3), Vec3> {
         let s = subpixel(k, rot_px);
         let d = rays.direction(x as f32 + s.x, y as f32 + s.y);
         match cull::intersect(scene, candidates, origin, d) {
@@ -164,7 +164,7 @@ pub fn render_pixel(
                 let mat = &scene.materials[hit.material].1;
                 let uv = if mat.needs_uv() { hit.uv() } else { Vec2::ZERO };
                 let sp = mat.at(uv, scene.brdf);
-                Ok((sp, ShadingFrame::new(hit.normal, -d)))
+                Ok((sp, ShadingFrame::new(hit.normal, -d), hit.position))
             }
         }
     };
@@ -180,7 +180,7 @@ pub fn render_pixel(
             for k in 0..k_total {
                 match surface(k) {
                     Err(bg) => acc += bg,
-                    Ok((sp, sf)) => {
+                    Ok((sp, sf, p)) => {
                         if k < nd {
                             let u = cranley_patterson(hammersley(k, nd), rot_d);
                             acc += mc::diffuse_sample(env, &sp, &sf, u, o) * wd;
@@ -189,7 +189,7 @@ pub fn render_pixel(
                             let u = cranley_patterson(hammersley(k, ns), rot_s);
                             acc += mc::specular_sample(env, &sp, &sf, u, o) * ws;
                         }
-                        acc += coat_mirror(env, &sp, &sf);
+                        acc += coat_mirror(env, &sp, &sf) + punctual(&scene.lights, &sp, &sf, p);
                     }
                 }
             }
@@ -219,9 +219,10 @@ pub fn render_pixel(
                 // each strategy sees a whole stratified set of positions.
                 match surface(j) {
                     Err(bg) => acc += bg,
-                    Ok((sp, sf)) => {
+                    Ok((sp, sf, pos)) => {
                         let p = Vec2::new(radical_inverse_base2(j), sobol_dim2(j));
                         let u = cranley_patterson(p, if use_env { r_env } else { r_brdf });
+                        acc += punctual(&scene.lights, &sp, &sf, pos);
                         let lobe = wrap01(radical_inverse::<3>(j) + r_lobe);
                         acc += reference::sample_strategy(env, &sp, &sf, use_env, c_env, lobe, u);
                     }

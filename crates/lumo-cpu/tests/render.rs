@@ -119,6 +119,7 @@ fn scene_with(spheres: Vec<Sphere>, materials: Vec<(String, Material)>, w: usize
         spheres,
         materials,
         brdf: BrdfModel::CookTorrance,
+        lights: Vec::new(),
     }
 }
 

@@ -31,7 +31,22 @@
 //! clearcoat_f0 = 0.04
 //! clearcoat_white = 0.5
 //! clearcoat_mask = "mask.png"
+//! [[light]]
+//! type = "directional"              # directional | point | spot
+//! direction = [0, -1, -1]           # the way the light travels
+//! color = [1, 0.95, 0.9]            # relative colour (default white)
+//! irradiance = 3.0                  # W/m² per unit colour, or illuminance = 100000 (lux)
+//! [[light]]
+//! type = "spot"
+//! position = [0, 4, 4]
+//! direction = [0, -1, -1]
+//! flux = 100                        # W, or lumens = …, intensity = … (W/sr), candela = …
+//! inner_angle = 20                  # half-angles, degrees
+//! outer_angle = 30
 //! ```
+//!
+//! `[environment] nits = N` (instead of `intensity`) says that a pixel value
+//! of 1 means N cd/m² of luminance: intensity = N / 683.
 //!
 //! Paths resolve against the scene file's folder. Unknown keys are errors.
 
@@ -39,9 +54,11 @@ use crate::error::IoError;
 use lumo_core::brdf::{BrdfModel, Shadowing};
 use lumo_core::camera::Camera;
 use lumo_core::glam::Vec3;
+use lumo_core::light::{point_intensity_from_flux, spot_intensity_from_flux, Light};
 use lumo_core::mask::{Mask, MaskImage};
 use lumo_core::material::{Material, Preset};
 use lumo_core::scene::{EnvSource, EnvironmentSpec, Scene, Sphere};
+use lumo_core::units::from_photometric;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -61,6 +78,26 @@ struct SceneFile {
     sphere: Vec<SphereFile>,
     #[serde(default)]
     materials: BTreeMap<String, MaterialFile>,
+    #[serde(default)]
+    light: Vec<LightFile>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LightFile {
+    #[serde(rename = "type")]
+    kind: String,
+    direction: Option<[f32; 3]>,
+    position: Option<[f32; 3]>,
+    color: Option<ScalarOrRgb>,
+    irradiance: Option<f32>,
+    illuminance: Option<f32>,
+    flux: Option<f32>,
+    lumens: Option<f32>,
+    intensity: Option<f32>,
+    candela: Option<f32>,
+    inner_angle: Option<f32>,
+    outer_angle: Option<f32>,
 }
 
 #[derive(Deserialize)]
@@ -86,6 +123,8 @@ struct EnvironmentFile {
     builtin: Option<String>,
     rotation: Option<f32>,
     intensity: Option<f32>,
+    /// Luminance (cd/m²) that a pixel value of 1 means: intensity = nits / 683.
+    nits: Option<f32>,
 }
 
 #[derive(Deserialize)]
@@ -205,7 +244,12 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, IoError> {
                 (None, Some(b)) => EnvSource::Builtin(b.clone()),
                 (None, None) => EnvSource::Builtin("sky".into()),
             };
-            let intensity = e.intensity.unwrap_or(1.0);
+            let intensity = match (e.intensity, e.nits) {
+                (Some(_), Some(_)) => return Err(IoError::new(path, "environment: give intensity or nits, not both")),
+                (Some(i), None) => i,
+                (None, Some(n)) => n / lumo_core::units::LUMINOUS_EFFICACY,
+                (None, None) => 1.0,
+            };
             if !(intensity.is_finite() && intensity >= 0.0) {
                 return Err(IoError::new(
                     path,
@@ -262,6 +306,10 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, IoError> {
             material,
         });
     }
+    let mut lights = Vec::new();
+    for (i, l) in file.light.iter().enumerate() {
+        lights.push(build_light(path, i + 1, l)?);
+    }
     Ok(Scene {
         camera,
         width,
@@ -270,7 +318,129 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, IoError> {
         spheres,
         materials,
         brdf,
+        lights,
     })
+}
+
+/// One `[[light]]`: exactly one way of giving its strength, per its type.
+fn build_light(path: &Path, index: usize, l: &LightFile) -> Result<Light, IoError> {
+    let err = |m: String| IoError::new(path, format!("light {index}: {m}"));
+    let color = match &l.color {
+        Some(c) => {
+            let c = c.rgb();
+            if !(c.is_finite() && c.min_element() >= 0.0 && c.max_element() > 0.0) {
+                return Err(err("color must be finite, >= 0 and not black".into()));
+            }
+            c
+        }
+        None => Vec3::ONE,
+    };
+    let finite_pos = |what: &str, v: f32| -> Result<f32, IoError> {
+        if v.is_finite() && v >= 0.0 {
+            Ok(v)
+        } else {
+            Err(err(format!("{what} = {v} must be finite and >= 0")))
+        }
+    };
+    let photometric = |v: f32| -> Result<Vec3, IoError> {
+        from_photometric(v, color).ok_or_else(|| err("color has no luminance".into()))
+    };
+    let unit_dir = |what: &str, v: Option<[f32; 3]>| -> Result<Vec3, IoError> {
+        let v = Vec3::from(v.ok_or_else(|| err(format!("needs {what}")))?);
+        if v.is_finite() && v.length() > 1e-9 {
+            Ok(v.normalize())
+        } else {
+            Err(err(format!("{what} must be a finite non-zero vector")))
+        }
+    };
+    let position = || -> Result<Vec3, IoError> {
+        let p = Vec3::from(l.position.ok_or_else(|| err("needs position".into()))?);
+        if p.is_finite() {
+            Ok(p)
+        } else {
+            Err(err("position is not finite".into()))
+        }
+    };
+    // Exactly one strength key.
+    let given: Vec<&str> = [
+        ("irradiance", l.irradiance.is_some()),
+        ("illuminance", l.illuminance.is_some()),
+        ("flux", l.flux.is_some()),
+        ("lumens", l.lumens.is_some()),
+        ("intensity", l.intensity.is_some()),
+        ("candela", l.candela.is_some()),
+    ]
+    .iter()
+    .filter(|(_, g)| *g)
+    .map(|(n, _)| *n)
+    .collect();
+    if given.len() != 1 {
+        return Err(err(format!(
+            "give exactly one of its strength keys, found {}",
+            given.len()
+        )));
+    }
+    match l.kind.as_str() {
+        "directional" => {
+            let irradiance = match (l.irradiance, l.illuminance) {
+                (Some(e), _) => color * finite_pos("irradiance", e)?,
+                (_, Some(lux)) => photometric(finite_pos("illuminance", lux)?)?,
+                _ => {
+                    return Err(err(
+                        "a directional light takes irradiance (W/m²) or illuminance (lux)".into()
+                    ))
+                }
+            };
+            Ok(Light::Directional {
+                direction: unit_dir("direction", l.direction)?,
+                irradiance,
+            })
+        }
+        "point" | "spot" => {
+            let outer = l.outer_angle.unwrap_or(30.0);
+            let inner = l.inner_angle.unwrap_or(outer * 0.8);
+            if l.kind == "spot" && !(outer > 0.0 && outer <= 180.0 && inner >= 0.0 && inner <= outer) {
+                return Err(err(format!(
+                    "spot angles inner {inner}, outer {outer}: need 0 <= inner <= outer <= 180 degrees"
+                )));
+            }
+            let from_flux = |flux: Vec3| {
+                if l.kind == "spot" {
+                    spot_intensity_from_flux(flux, outer.to_radians())
+                } else {
+                    point_intensity_from_flux(flux)
+                }
+            };
+            let intensity = match (l.flux, l.lumens, l.intensity, l.candela) {
+                (Some(f), ..) => from_flux(color * finite_pos("flux", f)?),
+                (_, Some(lm), ..) => from_flux(photometric(finite_pos("lumens", lm)?)?),
+                (_, _, Some(i), _) => color * finite_pos("intensity", i)?,
+                (_, _, _, Some(cd)) => photometric(finite_pos("candela", cd)?)?,
+                _ => {
+                    return Err(err(
+                        "a point or spot light takes flux (W), lumens, intensity (W/sr) or candela".into(),
+                    ))
+                }
+            };
+            if l.kind == "spot" {
+                Ok(Light::spot(
+                    position()?,
+                    unit_dir("direction", l.direction)?,
+                    intensity,
+                    inner.to_radians(),
+                    outer.to_radians(),
+                ))
+            } else {
+                Ok(Light::Point {
+                    position: position()?,
+                    intensity,
+                })
+            }
+        }
+        other => Err(err(format!(
+            "unknown type '{other}' (expected directional, point or spot)"
+        ))),
+    }
 }
 
 /// Image sizes lumo accepts: 1..=16384 per side.

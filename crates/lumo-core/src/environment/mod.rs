@@ -13,6 +13,7 @@ pub mod builtin;
 pub mod cube;
 pub mod equirect;
 pub mod importance;
+pub mod sun;
 
 use crate::image::Image;
 use cube::CubeMap;

@@ -73,3 +73,21 @@ pub fn coat_mirror(env: &Environment, sp: &SurfacePoint, sf: &ShadingFrame) -> V
     let r = reflect(sf.v, Vec3::Z);
     env.radiance(sf.frame.to_world(r)) * sp.coat_reflectance(sf.v.z)
 }
+
+/// Radiance reflected towards the viewer from punctual lights at surface
+/// point `p`: Σ f(v, l) E_L (n·l), the lecture's non-area-light relation
+/// (see [`crate::light`]). The coat's mirror is a delta lobe, which a
+/// punctual light never meets; its Fresnel attenuation of the layers below
+/// is part of `sp.eval`.
+pub fn punctual(lights: &[crate::light::Light], sp: &SurfacePoint, sf: &ShadingFrame, p: Vec3) -> Vec3 {
+    let mut sum = Vec3::ZERO;
+    for light in lights {
+        if let Some(s) = light.illuminate(p) {
+            let l = sf.frame.to_local(s.l);
+            if l.z > 0.0 {
+                sum += sp.eval(sf.v, l) * s.irradiance * l.z;
+            }
+        }
+    }
+    sum
+}
