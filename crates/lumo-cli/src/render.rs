@@ -6,7 +6,8 @@ use lumo_core::brdf::BrdfModel;
 use lumo_core::estimate::Mode;
 use lumo_core::image::Image;
 use lumo_core::scene::Scene;
-use lumo_core::tonemap::{to_display_srgb8, Tonemap};
+use lumo_core::sensor::{Exposure, PhysicalCamera};
+use lumo_core::tonemap::{to_display_srgb8_scaled, Tonemap};
 use lumo_cpu::RenderSettings;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -56,10 +57,19 @@ pub struct RenderArgs {
     /// Output: .png (exposed, tone mapped, sRGB) or .exr/.hdr (linear radiance).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
-    /// Exposure in stops (PNG only).
+    /// Exposure in stops (PNG only): manual EV, or the compensation of a physical camera.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub exposure: f32,
-    /// clamp, reinhard, aces or pbr-neutral (PNG only).
+    /// Physical camera f-number (PNG only; with --shutter and --iso, or the scene's).
+    #[arg(long)]
+    pub aperture: Option<f32>,
+    /// Physical camera shutter time in seconds.
+    #[arg(long)]
+    pub shutter: Option<f32>,
+    /// Physical camera ISO sensitivity.
+    #[arg(long)]
+    pub iso: Option<f32>,
+    /// clamp, reinhard, aces, agx or pbr-neutral (PNG only).
     #[arg(long, default_value = "pbr-neutral")]
     pub tonemap: Tonemap,
     /// BRDF model: cook-torrance, ue4, frostbite, tri-ace (overrides the scene's).
@@ -112,16 +122,40 @@ pub fn load_scene(name: &str) -> Result<(Scene, String), String> {
     Ok((scene, stem))
 }
 
-pub fn write_image(path: &Path, img: &Image, exposure: f32, tonemap: Tonemap) -> Result<(), String> {
+pub fn write_image(path: &Path, img: &Image, exposure: &Exposure, tonemap: Tonemap) -> Result<(), String> {
     match output_kind(path)? {
         OutputKind::Png => {
-            let rgb = to_display_srgb8(img, exposure, tonemap);
+            let rgb = to_display_srgb8_scaled(img, exposure.radiance_scale(), tonemap);
             lumo_io::png::write_png_srgb8(path, img.width, img.height, &rgb)
         }
         OutputKind::Exr => lumo_io::exr::write_exr(path, img),
         OutputKind::Hdr => lumo_io::hdr::write_hdr(path, img),
     }
     .map_err(|e| e.to_string())
+}
+
+/// The display exposure: a physical camera (the scene's, with any of
+/// --aperture/--shutter/--iso overriding its settings; sunny-16 defaults
+/// for settings given only on the command line) with --exposure as
+/// compensation, or manual --exposure stops.
+pub fn exposure_from(args: &RenderArgs, scene_camera: Option<PhysicalCamera>) -> Result<Exposure, String> {
+    let any_flag = args.aperture.is_some() || args.shutter.is_some() || args.iso.is_some();
+    let camera = match (scene_camera, any_flag) {
+        (None, false) => None,
+        (base, _) => {
+            let base = base.unwrap_or_default();
+            Some(PhysicalCamera::new(
+                args.aperture.unwrap_or(base.aperture),
+                args.shutter.unwrap_or(base.shutter_s),
+                args.iso.unwrap_or(base.iso),
+            )?)
+        }
+    };
+    match camera {
+        Some(c) => Exposure::physical(c, args.exposure),
+        None => Exposure::manual(args.exposure),
+    }
+    .map_err(|e| format!("--exposure: {e}"))
 }
 
 pub fn settings_from(args: &RenderArgs) -> Result<RenderSettings, String> {
@@ -174,9 +208,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
             return Err(format!("{}: output folder does not exist", parent.display()));
         }
     }
-    if !args.exposure.is_finite() {
-        return Err("--exposure must be finite".into());
-    }
+    let exposure = exposure_from(&args, scene.sensor)?;
     if let Some(e) = &args.env {
         scene.environment.source = crate::env::parse_env_arg(e)?;
     }
@@ -223,7 +255,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     let img = pool.install(|| lumo_cpu::render(&scene, &env, &settings, &progress));
     bar.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
-    write_image(&output, &img, args.exposure, args.tonemap)?;
+    write_image(&output, &img, &exposure, args.tonemap)?;
     if !args.quiet {
         let spp = match settings.mode {
             Mode::Mc => format!(

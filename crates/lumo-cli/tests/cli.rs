@@ -452,3 +452,65 @@ outer_angle = 25
         assert_fails(&o, &[name, "light 1", needle], &d);
     }
 }
+
+#[test]
+fn physical_camera_and_agx() {
+    let d = scratch("camera");
+    // A white furnace of 1 W/(m²·sr) ≈ 683 nits: f/16, 1/100 s, ISO 100
+    // saturates at 1.2 · 2^14.64 = 30720 nits, so the signal is 683/30720
+    // = 0.02223 and a clamp tone map writes sRGB(0.02223) = 0.1611 → 41/255;
+    // +2 stops of compensation: 0.08893 → 0.3299 → 84/255.
+    let run = |extra: &[&str], name: &str| {
+        let mut args = vec![
+            "render", "--env", "white", "--width", "8", "--height", "8", "--spp", "2", "-q",
+        ];
+        args.extend_from_slice(&[
+            "--aperture",
+            "16",
+            "--shutter",
+            "0.01",
+            "--iso",
+            "100",
+            "--tonemap",
+            "clamp",
+            "-o",
+            name,
+        ]);
+        args.extend_from_slice(extra);
+        let o = lumo(&d, &args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let img = image::open(d.join(name)).unwrap().to_rgb8();
+        std::fs::remove_file(d.join(name)).unwrap();
+        img.get_pixel(0, 0).0
+    };
+    assert_eq!(run(&[], "a.png"), [41, 41, 41]);
+    assert_eq!(run(&["--exposure", "2"], "b.png"), [84, 84, 84]);
+    let o = lumo(&d, &["render", "--iso=-5", "-o", "x.png"]);
+    assert_fails(&o, &["ISO"], &d);
+    let o = lumo(
+        &d,
+        &[
+            "render",
+            "--env",
+            "white",
+            "--width",
+            "8",
+            "--height",
+            "8",
+            "--tonemap",
+            "agx",
+            "-o",
+            "agx.png",
+            "-q",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::remove_file(d.join("agx.png")).unwrap();
+    std::fs::write(
+        d.join("partial.toml"),
+        "[camera]\nposition = [0, 0, 5]\ntarget = [0, 0, 0]\naperture = 8\n",
+    )
+    .unwrap();
+    let o = lumo(&d, &["render", "--scene", "partial.toml", "-o", "x.png"]);
+    assert_fails(&o, &["partial.toml", "aperture, shutter and iso"], &d);
+}

@@ -118,6 +118,9 @@ pub struct Scene {
     pub brdf: BrdfModel,
     /// Punctual lights, beside the environment.
     pub lights: Vec<crate::light::Light>,
+    /// A physical camera's exposure settings (f-number, shutter, ISO) for
+    /// display output; `None`: manual exposure.
+    pub sensor: Option<crate::sensor::PhysicalCamera>,
 }
 
 impl Scene {
@@ -190,6 +193,7 @@ impl Scene {
             materials,
             brdf: BrdfModel::CookTorrance,
             lights: Vec::new(),
+            sensor: None,
         }
     }
 
@@ -242,6 +246,7 @@ impl Scene {
             materials,
             brdf: BrdfModel::CookTorrance,
             lights: Vec::new(),
+            sensor: None,
         }
     }
 }

@@ -47,6 +47,7 @@ fn lambert_sphere_under_a_directional_light() {
             direction: -Vec3::Y,
             irradiance: e,
         }],
+        sensor: None,
     };
     let env = Environment::from_equirect(Image::filled(16, 8, Vec3::ZERO), 0.0, 1.0);
     let rays = scene.camera.rays(w, h);

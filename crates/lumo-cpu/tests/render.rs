@@ -120,6 +120,7 @@ fn scene_with(spheres: Vec<Sphere>, materials: Vec<(String, Material)>, w: usize
         materials,
         brdf: BrdfModel::CookTorrance,
         lights: Vec::new(),
+        sensor: None,
     }
 }
 

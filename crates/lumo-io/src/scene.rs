@@ -7,6 +7,9 @@
 //! target = [0, 0, 0]
 //! up = [0, 1, 0]
 //! vfov = 30                         # degrees, vertical
+//! aperture = 16                     # optional physical camera for PNG exposure:
+//! shutter = 0.01                    #   f-number, seconds, ISO → EV100 (all three or none)
+//! iso = 100
 //! [image]
 //! width = 800
 //! height = 600
@@ -58,6 +61,7 @@ use lumo_core::light::{point_intensity_from_flux, spot_intensity_from_flux, Ligh
 use lumo_core::mask::{Mask, MaskImage};
 use lumo_core::material::{Material, Preset};
 use lumo_core::scene::{EnvSource, EnvironmentSpec, Scene, Sphere};
+use lumo_core::sensor::PhysicalCamera;
 use lumo_core::units::from_photometric;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -107,6 +111,11 @@ struct CameraFile {
     target: [f32; 3],
     up: Option<[f32; 3]>,
     vfov: Option<f32>,
+    /// f-number N.
+    aperture: Option<f32>,
+    /// Shutter time, seconds.
+    shutter: Option<f32>,
+    iso: Option<f32>,
 }
 
 #[derive(Deserialize)]
@@ -306,6 +315,18 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, IoError> {
             material,
         });
     }
+    let sensor = match (file.camera.aperture, file.camera.shutter, file.camera.iso) {
+        (None, None, None) => None,
+        (Some(n), Some(t), Some(s)) => {
+            Some(PhysicalCamera::new(n, t, s).map_err(|e| IoError::new(path, format!("camera: {e}")))?)
+        }
+        _ => {
+            return Err(IoError::new(
+                path,
+                "camera: give all of aperture, shutter and iso, or none",
+            ))
+        }
+    };
     let mut lights = Vec::new();
     for (i, l) in file.light.iter().enumerate() {
         lights.push(build_light(path, i + 1, l)?);
@@ -319,6 +340,7 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, IoError> {
         materials,
         brdf,
         lights,
+        sensor,
     })
 }
 
