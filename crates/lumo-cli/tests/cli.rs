@@ -514,3 +514,28 @@ fn physical_camera_and_agx() {
     let o = lumo(&d, &["render", "--scene", "partial.toml", "-o", "x.png"]);
     assert_fails(&o, &["partial.toml", "aperture, shutter and iso"], &d);
 }
+
+#[test]
+fn depth_of_field_scene() {
+    let d = scratch("dof");
+    let cam = |extra: &str| {
+        format!("[camera]\nposition = [0, 0, 5]\ntarget = [0, 0, 0]\n{extra}\n[image]\nwidth = 16\nheight = 16\n[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"gold\"\n")
+    };
+    std::fs::write(
+        d.join("dof.toml"),
+        cam("aperture = 2\nfocal_length = 50\nfocus_distance = 5"),
+    )
+    .unwrap();
+    let o = lumo(
+        &d,
+        &["render", "--scene", "dof.toml", "--spp", "4", "-o", "dof.exr", "-q"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::remove_file(d.join("dof.exr")).unwrap();
+    std::fs::write(d.join("half.toml"), cam("aperture = 2\nfocal_length = 50")).unwrap();
+    let o = lumo(&d, &["render", "--scene", "half.toml", "-o", "x.png"]);
+    assert_fails(&o, &["half.toml", "focus_distance"], &d);
+    std::fs::write(d.join("noap.toml"), cam("focal_length = 50\nfocus_distance = 5")).unwrap();
+    let o = lumo(&d, &["render", "--scene", "noap.toml", "-o", "x.png"]);
+    assert_fails(&o, &["noap.toml", "aperture"], &d);
+}

@@ -1,6 +1,13 @@
-//! Pinhole camera. Pixel (i, j): i to the right, j down; continuous pixel
-//! coordinates (x, y) ∈ [0, W) × [0, H), pixel (i, j) covering
-//! [i, i+1) × [j, j+1). The image's right is cross(forward, up).
+//! Pinhole camera, optionally a thin lens for depth of field. Pixel (i, j):
+//! i to the right, j down; continuous pixel coordinates (x, y) ∈ [0, W) ×
+//! [0, H), pixel (i, j) covering [i, i+1) × [j, j+1). The image's right is
+//! cross(forward, up).
+//!
+//! Thin lens (Pharr, Jakob & Humphreys, PBR §5.2.3): rays leave a disc of
+//! radius f/(2N) (focal length f, f-number N: the same aperture as the
+//! physical camera's exposure) around the pinhole and meet the pinhole ray
+//! on the plane of focus, `focus_distance` along the view direction. Scene
+//! units are metres.
 
 use glam::Vec3;
 
@@ -59,9 +66,47 @@ impl Camera {
     }
 }
 
+/// A thin lens: aperture radius and distance to the plane of focus (m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ThinLens {
+    pub radius: f32,
+    pub focus_distance: f32,
+}
+
+impl ThinLens {
+    /// From focal length (mm), f-number and focus distance (m).
+    pub fn new(focal_length_mm: f32, f_number: f32, focus_distance: f32) -> Result<ThinLens, String> {
+        for (what, v) in [
+            ("focal length", focal_length_mm),
+            ("f-number", f_number),
+            ("focus distance", focus_distance),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("{what} must be a finite number > 0, got {v}"));
+            }
+        }
+        Ok(ThinLens {
+            radius: focal_length_mm * 1e-3 / (2.0 * f_number),
+            focus_distance,
+        })
+    }
+}
+
 impl CameraRays {
     pub fn origin(&self) -> Vec3 {
         self.origin
+    }
+
+    /// A ray through pixel coordinates (x, y) and the lens point `lens_u`
+    /// ∈ [0, 1)² (mapped to the disc by the concentric map, Shirley & Chiu
+    /// 1997): (origin, unit direction).
+    #[inline]
+    pub fn lens_ray(&self, x: f32, y: f32, lens: &ThinLens, lens_u: glam::Vec2) -> (Vec3, Vec3) {
+        let d = self.direction(x, y);
+        let focus = self.origin + d * (lens.focus_distance / d.dot(self.forward));
+        let p = crate::sampling::concentric_disk(lens_u) * lens.radius;
+        let o = self.origin + self.right * p.x + self.up * p.y;
+        (o, (focus - o).normalize())
     }
 
     /// Unit direction through continuous pixel coordinates (x, y).

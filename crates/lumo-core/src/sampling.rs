@@ -176,6 +176,25 @@ pub fn spherical_dir(cos_theta: f32, phi: f32) -> Vec3 {
     Vec3::new(sin_theta * phi.cos(), sin_theta * phi.sin(), cos_theta)
 }
 
+/// Concentric map of the unit square onto the unit disc (Shirley & Chiu
+/// 1997): area-preserving, low distortion.
+#[inline]
+pub fn concentric_disk(u: Vec2) -> Vec2 {
+    let a = 2.0 * u - Vec2::ONE;
+    if a.x == 0.0 && a.y == 0.0 {
+        return Vec2::ZERO;
+    }
+    let (r, theta) = if a.x.abs() > a.y.abs() {
+        (a.x, std::f32::consts::FRAC_PI_4 * (a.y / a.x))
+    } else {
+        (
+            a.y,
+            std::f32::consts::FRAC_PI_2 - std::f32::consts::FRAC_PI_4 * (a.x / a.y),
+        )
+    };
+    Vec2::new(r * theta.cos(), r * theta.sin())
+}
+
 /// Uniform hemisphere, exactly the lecture's: φ = 2π u₁, cosθ = u₂;
 /// pdf = 1/(2π).
 #[inline]

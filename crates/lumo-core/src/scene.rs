@@ -121,6 +121,8 @@ pub struct Scene {
     /// A physical camera's exposure settings (f-number, shutter, ISO) for
     /// display output; `None`: manual exposure.
     pub sensor: Option<crate::sensor::PhysicalCamera>,
+    /// Depth of field (CPU renderer); `None`: a pinhole.
+    pub lens: Option<crate::camera::ThinLens>,
 }
 
 impl Scene {
@@ -194,6 +196,7 @@ impl Scene {
             brdf: BrdfModel::CookTorrance,
             lights: Vec::new(),
             sensor: None,
+            lens: None,
         }
     }
 
@@ -247,6 +250,7 @@ impl Scene {
             brdf: BrdfModel::CookTorrance,
             lights: Vec::new(),
             sensor: None,
+            lens: None,
         }
     }
 }

@@ -29,6 +29,7 @@ const DIM_SPECULAR: u32 = 2;
 const DIM_ENV_DIR: u32 = 3;
 const DIM_BRDF_DIR: u32 = 4;
 const DIM_LOBE: u32 = 5;
+const DIM_LENS: u32 = 6;
 
 #[inline]
 fn wrap01(x: f32) -> f32 {
@@ -74,12 +75,20 @@ pub fn render(scene: &Scene, env: &Environment, settings: &RenderSettings, progr
             let (tx, ty) = (t % tiles_x, t / tiles_x);
             let (x0, y0) = (tx * TILE, ty * TILE);
             let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
-            let candidates = cull::tile_candidates(scene, &rays, x0, y0, x1, y1);
+            // A lens scatters ray origins: the pinhole cones of the culling
+            // and of the background shortcut no longer bound them.
+            let candidates = if scene.lens.is_some() {
+                (0..scene.spheres.len()).collect()
+            } else {
+                cull::tile_candidates(scene, &rays, x0, y0, x1, y1)
+            };
             let bg_samples = background_samples(scene, env, settings);
             let mut out = Vec::with_capacity((x1 - x0) * (y1 - y0));
             for y in y0..y1 {
                 for x in x0..x1 {
-                    let px = if cull::region_may_hit(scene, &rays, (x, y, x + 1, y + 1), &candidates) {
+                    let px = if scene.lens.is_some()
+                        || cull::region_may_hit(scene, &rays, (x, y, x + 1, y + 1), &candidates)
+                    {
                         render_pixel(scene, env, settings, &rays, &candidates, x, y)
                     } else {
                         background_pixel(env, &rays, settings.seed, bg_samples, x, y)
@@ -155,9 +164,16 @@ pub fn render_pixel(
     let seed = settings.seed;
     let rot_px = pixel_rotation(seed, xu, yu, DIM_SUBPIXEL);
     let origin = rays.origin();
+    let rot_lens = pixel_rotation(seed, xu, yu, DIM_LENS);
     let surface = |k: u32| -> Result<(SurfacePoint, ShadingFrame, Vec3), Vec3> {
         let s = subpixel(k, rot_px);
-        let d = rays.direction(x as f32 + s.x, y as f32 + s.y);
+        let (origin, d) = match &scene.lens {
+            None => (origin, rays.direction(x as f32 + s.x, y as f32 + s.y)),
+            Some(lens) => {
+                let u = cranley_patterson(Vec2::new(radical_inverse::<7>(k), radical_inverse::<11>(k)), rot_lens);
+                rays.lens_ray(x as f32 + s.x, y as f32 + s.y, lens, u)
+            }
+        };
         match cull::intersect(scene, candidates, origin, d) {
             None => Err(env.radiance(d)),
             Some(hit) => {

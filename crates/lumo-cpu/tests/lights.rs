@@ -48,6 +48,7 @@ fn lambert_sphere_under_a_directional_light() {
             irradiance: e,
         }],
         sensor: None,
+        lens: None,
     };
     let env = Environment::from_equirect(Image::filled(16, 8, Vec3::ZERO), 0.0, 1.0);
     let rays = scene.camera.rays(w, h);

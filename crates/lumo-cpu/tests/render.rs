@@ -121,6 +121,7 @@ fn scene_with(spheres: Vec<Sphere>, materials: Vec<(String, Material)>, w: usize
         brdf: BrdfModel::CookTorrance,
         lights: Vec::new(),
         sensor: None,
+        lens: None,
     }
 }
 

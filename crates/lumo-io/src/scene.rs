@@ -10,6 +10,8 @@
 //! aperture = 16                     # optional physical camera for PNG exposure:
 //! shutter = 0.01                    #   f-number, seconds, ISO → EV100 (all three or none)
 //! iso = 100
+//! focal_length = 50                 # optional depth of field: mm, with aperture as f-number
+//! focus_distance = 8                # m (scene units are metres)
 //! [image]
 //! width = 800
 //! height = 600
@@ -55,7 +57,7 @@
 
 use crate::error::IoError;
 use lumo_core::brdf::{BrdfModel, Shadowing};
-use lumo_core::camera::Camera;
+use lumo_core::camera::{Camera, ThinLens};
 use lumo_core::glam::Vec3;
 use lumo_core::light::{point_intensity_from_flux, spot_intensity_from_flux, Light};
 use lumo_core::mask::{Mask, MaskImage};
@@ -116,6 +118,10 @@ struct CameraFile {
     /// Shutter time, seconds.
     shutter: Option<f32>,
     iso: Option<f32>,
+    /// Thin-lens depth of field: focal length (mm) and focus distance (m),
+    /// with `aperture` as the f-number.
+    focal_length: Option<f32>,
+    focus_distance: Option<f32>,
 }
 
 #[derive(Deserialize)]
@@ -315,15 +321,34 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, IoError> {
             material,
         });
     }
+    let dof = file.camera.focal_length.is_some() || file.camera.focus_distance.is_some();
     let sensor = match (file.camera.aperture, file.camera.shutter, file.camera.iso) {
         (None, None, None) => None,
+        (Some(_), None, None) if dof => None,
         (Some(n), Some(t), Some(s)) => {
             Some(PhysicalCamera::new(n, t, s).map_err(|e| IoError::new(path, format!("camera: {e}")))?)
         }
         _ => {
             return Err(IoError::new(
                 path,
-                "camera: give all of aperture, shutter and iso, or none",
+                "camera: give all of aperture, shutter and iso (exposure), \
+                 or aperture with focal_length and focus_distance (depth of field)",
+            ))
+        }
+    };
+    let lens = match (file.camera.focal_length, file.camera.focus_distance) {
+        (None, None) => None,
+        (Some(f), Some(d)) => {
+            let n = file
+                .camera
+                .aperture
+                .ok_or_else(|| IoError::new(path, "camera: depth of field needs aperture (f-number)"))?;
+            Some(ThinLens::new(f, n, d).map_err(|e| IoError::new(path, format!("camera: {e}")))?)
+        }
+        _ => {
+            return Err(IoError::new(
+                path,
+                "camera: depth of field needs both focal_length and focus_distance",
             ))
         }
     };
@@ -341,6 +366,7 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, IoError> {
         brdf,
         lights,
         sensor,
+        lens,
     })
 }
 
