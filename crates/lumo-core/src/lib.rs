@@ -3,6 +3,7 @@
 //! global state: every function here is a pure function of its inputs, so
 //! the CPU renderer, the GPU twin shaders and the tests share one truth.
 
+pub mod bake;
 pub mod brdf;
 pub mod camera;
 pub mod color;
