@@ -195,6 +195,13 @@ pub fn concentric_disk(u: Vec2) -> Vec2 {
     Vec2::new(r * theta.cos(), r * theta.sin())
 }
 
+/// Direction from cos θ and sin θ given separately (no cancellation in
+/// √(1 − cos²θ) near the pole), and φ.
+#[inline]
+pub fn spherical_dir_cs(cos_theta: f32, sin_theta: f32, phi: f32) -> Vec3 {
+    Vec3::new(sin_theta * phi.cos(), sin_theta * phi.sin(), cos_theta)
+}
+
 /// Uniform hemisphere, exactly the lecture's: φ = 2π u₁, cosθ = u₂;
 /// pdf = 1/(2π).
 #[inline]
@@ -235,10 +242,14 @@ pub fn cosine_hemisphere_pdf(cos_theta: f32) -> f32 {
 /// Returned pdf is of the half vector h: D(h) (n·h).
 #[inline]
 pub fn ggx_sample_half(u: Vec2, alpha: f32) -> DirSample {
+    // The same formula with its denominator written as (1 − u) + α²u and
+    // sin²θ = α²u / denominator computed directly: both exact in f32 even
+    // for near-mirror α, where 1 − cos²θ would cancel.
     let a2 = alpha * alpha;
-    let denom = (1.0 + (a2 - 1.0) * u.y).max(1e-30);
+    let denom = ((1.0 - u.y) + a2 * u.y).max(1e-30);
     let cos_theta = ((1.0 - u.y) / denom).clamp(0.0, 1.0).sqrt();
-    let h = spherical_dir(cos_theta, TAU * u.x);
+    let sin_theta = (a2 * u.y / denom).clamp(0.0, 1.0).sqrt();
+    let h = spherical_dir_cs(cos_theta, sin_theta, TAU * u.x);
     DirSample {
         dir: h,
         pdf: d_ggx_local(h, alpha) * h.z,
@@ -256,7 +267,8 @@ pub fn ggx_half_pdf(n_dot_h: f32, alpha: f32) -> f32 {
 pub fn beckmann_sample_half(u: Vec2, alpha: f32) -> DirSample {
     let tan2 = -alpha * alpha * (1.0 - u.y).max(1e-30).ln();
     let cos_theta = 1.0 / (1.0 + tan2).sqrt();
-    let h = spherical_dir(cos_theta, TAU * u.x);
+    let sin_theta = (tan2 / (1.0 + tan2)).sqrt();
+    let h = spherical_dir_cs(cos_theta, sin_theta, TAU * u.x);
     DirSample {
         dir: h,
         pdf: d_beckmann_local(h, alpha) * h.z,

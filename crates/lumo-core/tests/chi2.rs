@@ -757,12 +757,22 @@ fn ggx_sample_half_is_the_lectures_formula() {
                 let e = azimuth_error(azimuth(s.dir), 2.0 * PI * u.x as f64);
                 assert!(e < 1e-5, "φ = 2πu₁ at α = {alpha}, {u:?}: off by {e}");
             }
-            let expected = ggx_half_pdf(s.dir.z, alpha);
+            // The pdf D(h)(n·h) in f64 from the same u: cos²θ and sin²θ =
+            // α²u₂/(1 + (α² − 1)u₂) exactly, D = α²/(π(cos²θ α² + sin²θ)²).
+            let c2 = cos_theta * cos_theta;
+            let s2 = a2 * u2 / denom;
+            let d = a2 / (std::f64::consts::PI * (c2 * a2 + s2).powi(2));
+            let expected = d * cos_theta;
             assert!(
-                (s.pdf - expected).abs() <= 1e-3 * expected.abs() + 1e-6,
+                (s.pdf as f64 - expected).abs() <= 1e-3 * expected.abs() + 1e-6,
                 "pdf D(h)(n·h) at α = {alpha}, u = {u:?}: {} vs {expected}",
                 s.pdf
             );
+            // The n·h-only form agrees where f32 resolves cos θ well.
+            if s.dir.z < 0.99 {
+                let by_cos = ggx_half_pdf(s.dir.z, alpha);
+                assert!((s.pdf - by_cos).abs() <= 1e-3 * by_cos.abs() + 1e-6);
+            }
         }
     }
 }

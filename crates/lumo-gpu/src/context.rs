@@ -1,0 +1,240 @@
+//! The device: which adapter renders, and what it was granted.
+//!
+//! `--device gpu|cpu|auto`: `Gpu` takes the best hardware adapter (discrete,
+//! then integrated, then virtual) and fails with one clear line if there is
+//! none; `Cpu` takes a software adapter (Mesa's lavapipe on Vulkan, WARP on
+//! D3D12: `DeviceType::Cpu`); `Auto` prefers hardware and falls back to
+//! software. The optional features the renderer can use are requested only
+//! where the adapter has them, and [`GrantedFeatures`] records which were.
+
+use std::fmt;
+use std::str::FromStr;
+
+/// Which kind of adapter to render on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum DevicePreference {
+    /// A hardware GPU, or an error.
+    Gpu,
+    /// A software rasteriser (`DeviceType::Cpu`), or an error.
+    Cpu,
+    /// A hardware GPU if there is one, else a software adapter.
+    #[default]
+    Auto,
+}
+
+impl FromStr for DevicePreference {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "gpu" => Ok(DevicePreference::Gpu),
+            "cpu" => Ok(DevicePreference::Cpu),
+            "auto" => Ok(DevicePreference::Auto),
+            _ => Err(format!("unknown device '{s}' (expected gpu, cpu or auto)")),
+        }
+    }
+}
+
+impl fmt::Display for DevicePreference {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            DevicePreference::Gpu => "gpu",
+            DevicePreference::Cpu => "cpu",
+            DevicePreference::Auto => "auto",
+        })
+    }
+}
+
+/// Why no device could be had; each a one-line message.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum GpuError {
+    /// `--device gpu` and only software (or no) adapters.
+    NoHardwareAdapter,
+    /// `--device cpu` and no software adapter.
+    NoSoftwareAdapter,
+    /// No adapter of any kind (no Vulkan/Metal/D3D12 driver).
+    NoAdapter,
+    /// The adapter refused the device request.
+    RequestDevice(String),
+}
+
+impl fmt::Display for GpuError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            GpuError::NoHardwareAdapter => f.write_str("no hardware GPU adapter found (try --device cpu)"),
+            GpuError::NoSoftwareAdapter => {
+                f.write_str("no software (CPU) adapter found (install Mesa's lavapipe: mesa-vulkan-drivers)")
+            }
+            GpuError::NoAdapter => f.write_str(
+                "no graphics adapter found (no Vulkan, Metal or D3D12 driver; on Linux install mesa-vulkan-drivers)",
+            ),
+            GpuError::RequestDevice(e) => write!(f, "could not open the graphics device: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for GpuError {}
+
+/// Optional features the renderer uses where they exist.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct GrantedFeatures {
+    /// `@early_depth_test(force)` in fragment shaders.
+    pub early_depth_test: bool,
+    /// GPU timestamps for frame times.
+    pub timestamp_query: bool,
+    /// Fragment-shader invocation counts (overdraw).
+    pub pipeline_statistics: bool,
+}
+
+impl GrantedFeatures {
+    fn wanted(available: wgpu::Features) -> (wgpu::Features, GrantedFeatures) {
+        let want = wgpu::Features::SHADER_EARLY_DEPTH_TEST
+            | wgpu::Features::TIMESTAMP_QUERY
+            | wgpu::Features::PIPELINE_STATISTICS_QUERY;
+        let f = available & want;
+        (
+            f,
+            GrantedFeatures {
+                early_depth_test: f.contains(wgpu::Features::SHADER_EARLY_DEPTH_TEST),
+                timestamp_query: f.contains(wgpu::Features::TIMESTAMP_QUERY),
+                pipeline_statistics: f.contains(wgpu::Features::PIPELINE_STATISTICS_QUERY),
+            },
+        )
+    }
+}
+
+/// Whether a device type is a hardware GPU.
+pub fn is_hardware(t: wgpu::DeviceType) -> bool {
+    matches!(
+        t,
+        wgpu::DeviceType::DiscreteGpu | wgpu::DeviceType::IntegratedGpu | wgpu::DeviceType::VirtualGpu
+    )
+}
+
+/// Preference rank of a hardware adapter (lower is better).
+fn hardware_rank(t: wgpu::DeviceType) -> u8 {
+    match t {
+        wgpu::DeviceType::DiscreteGpu => 0,
+        wgpu::DeviceType::IntegratedGpu => 1,
+        _ => 2,
+    }
+}
+
+/// The index of the adapter to use among adapters of types `types` (in
+/// enumeration order, ties keep the first), or why there is none.
+pub fn choose_adapter(types: &[wgpu::DeviceType], pref: DevicePreference) -> Result<usize, GpuError> {
+    let best_hw = types
+        .iter()
+        .enumerate()
+        .filter(|(_, &t)| is_hardware(t))
+        .min_by_key(|(_, &t)| hardware_rank(t))
+        .map(|(i, _)| i);
+    let cpu = types.iter().position(|&t| t == wgpu::DeviceType::Cpu);
+    match pref {
+        DevicePreference::Gpu => best_hw.ok_or(GpuError::NoHardwareAdapter),
+        DevicePreference::Cpu => cpu.ok_or(if types.is_empty() {
+            GpuError::NoAdapter
+        } else {
+            GpuError::NoSoftwareAdapter
+        }),
+        // An adapter of type Other (unknown to the driver) is the last resort.
+        DevicePreference::Auto => best_hw
+            .or(cpu)
+            .or(if types.is_empty() { None } else { Some(0) })
+            .ok_or(GpuError::NoAdapter),
+    }
+}
+
+/// An open device and what it is.
+pub struct GpuContext {
+    pub instance: wgpu::Instance,
+    pub adapter: wgpu::Adapter,
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub info: wgpu::AdapterInfo,
+    pub features: GrantedFeatures,
+}
+
+impl GpuContext {
+    /// Open the adapter `pref` asks for. Backends are Vulkan, Metal and
+    /// D3D12 (`WGPU_BACKEND` overrides).
+    pub fn new(pref: DevicePreference) -> Result<GpuContext, GpuError> {
+        let desc = wgpu::InstanceDescriptor {
+            backends: wgpu::Backends::PRIMARY,
+            ..wgpu::InstanceDescriptor::new_without_display_handle()
+        }
+        .with_env();
+        let instance = wgpu::Instance::new(desc);
+        let adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
+        let types: Vec<wgpu::DeviceType> = adapters.iter().map(|a| a.get_info().device_type).collect();
+        let index = choose_adapter(&types, pref)?;
+        let adapter = adapters.into_iter().nth(index).expect("chosen index is in range");
+        let info = adapter.get_info();
+        let (required_features, features) = GrantedFeatures::wanted(adapter.features());
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("lumo"),
+            required_features,
+            required_limits: adapter.limits(),
+            ..Default::default()
+        }))
+        .map_err(|e| GpuError::RequestDevice(e.to_string()))?;
+        Ok(GpuContext {
+            instance,
+            adapter,
+            device,
+            queue,
+            info,
+            features,
+        })
+    }
+
+    /// Whether this is a software adapter.
+    pub fn is_software(&self) -> bool {
+        self.info.device_type == wgpu::DeviceType::Cpu
+    }
+
+    /// One line naming the adapter, e.g. "llvmpipe (LLVM 15.0.6, 256 bits) (Cpu, Vulkan)".
+    pub fn describe(&self) -> String {
+        format!(
+            "{} ({:?}, {:?})",
+            self.info.name, self.info.device_type, self.info.backend
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use wgpu::DeviceType::*;
+
+    #[test]
+    fn choice_prefers_hardware_and_explains_its_absence() {
+        assert_eq!(
+            choose_adapter(&[Cpu, IntegratedGpu, DiscreteGpu], DevicePreference::Auto),
+            Ok(2)
+        );
+        assert_eq!(choose_adapter(&[Cpu, IntegratedGpu], DevicePreference::Gpu), Ok(1));
+        assert_eq!(choose_adapter(&[DiscreteGpu, Cpu], DevicePreference::Cpu), Ok(1));
+        assert_eq!(choose_adapter(&[Cpu], DevicePreference::Auto), Ok(0));
+        assert_eq!(
+            choose_adapter(&[Cpu], DevicePreference::Gpu),
+            Err(GpuError::NoHardwareAdapter)
+        );
+        assert_eq!(
+            choose_adapter(&[DiscreteGpu], DevicePreference::Cpu),
+            Err(GpuError::NoSoftwareAdapter)
+        );
+        assert_eq!(choose_adapter(&[], DevicePreference::Auto), Err(GpuError::NoAdapter));
+        assert_eq!(
+            choose_adapter(&[], DevicePreference::Gpu),
+            Err(GpuError::NoHardwareAdapter)
+        );
+        assert_eq!(
+            GpuError::NoHardwareAdapter.to_string(),
+            "no hardware GPU adapter found (try --device cpu)"
+        );
+        for p in ["gpu", "cpu", "auto"] {
+            assert_eq!(p.parse::<DevicePreference>().unwrap().to_string(), p);
+        }
+        assert!("tpu".parse::<DevicePreference>().is_err());
+    }
+}

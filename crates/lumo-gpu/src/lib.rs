@@ -1,0 +1,21 @@
+//! lumo-gpu: the GPU twin of lumo-core on wgpu.
+//!
+//! - [`context`]: adapter selection (hardware GPU, or a software adapter such
+//!   as Mesa's lavapipe) and the device, with the optional features granted.
+//! - [`shaders`]: the WGSL library, one file per lumo-core module with the
+//!   same function names prefixed by module (`brdf_d_ggx`,
+//!   `sampling_hammersley`, `material_eval`, …), composed by concatenation
+//!   after a prelude of constants generated from the Rust values.
+//! - [`types`]: host-side `#[repr(C)]` structs whose layout equals the WGSL
+//!   structs' (tests/layout.rs asks naga).
+//!
+//! The maths is written once in lumo-core; tests/parity.rs evaluates every
+//! WGSL function with a Rust twin in a compute shader on a grid of inputs
+//! and compares (relative error < 1e-4, hashes bit-exact).
+
+pub mod context;
+pub mod shaders;
+pub mod types;
+
+pub use context::{DevicePreference, GpuContext, GpuError, GrantedFeatures};
+pub use types::GpuSurfacePoint;

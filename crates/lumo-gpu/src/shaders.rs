@@ -1,0 +1,265 @@
+//! The WGSL library: one file per lumo-core module (shaders/ mirrors
+//! crates/lumo-core/src), functions named as their Rust twins prefixed by
+//! module (`brdf_d_ggx` ↔ `brdf::distribution::d_ggx`, `sampling_hammersley`
+//! ↔ `sampling::hammersley`, `material_eval` ↔ `SurfacePoint::eval`).
+//!
+//! WGSL has no includes, so a program is composed by concatenation: the
+//! [`prelude`] of constants (generated here from the Rust values, never
+//! copied), then the modules a pipeline needs with everything they depend
+//! on, always in the canonical order of [`Module::ALL`] — the order of
+//! lumo-core's own layering (math, colour, the BRDF terms, sampling,
+//! environments, materials, estimators). WGSL itself does not care about
+//! declaration order; the fixed order keeps compositions reproducible and
+//! naga's error locations stable.
+//!
+//! Adding a shader module touches: the `.wgsl` file, [`Module`] (variant,
+//! `ALL`, `path`, `source`, `deps`), and, for a function with a Rust twin,
+//! tests/parity.rs.
+
+use lumo_core::brdf::{BrdfModel, Diffuse, Distribution, Shadowing, MIN_ALPHA, MIN_DOT};
+use lumo_core::color::LUMINANCE_WEIGHTS;
+use lumo_core::environment::cube;
+use lumo_core::material::{CLEARCOAT_F0, DIELECTRIC_F0};
+use std::f32::consts::{FRAC_1_PI, FRAC_PI_2, PI, TAU};
+use std::fmt::Write;
+
+use crate::types::{brdf_model_tag, diffuse_tag, distribution_tag, shadowing_tag};
+
+/// One WGSL file of the library.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Module {
+    Math,
+    Color,
+    BrdfFresnel,
+    BrdfDistribution,
+    BrdfShadowing,
+    BrdfDiffuse,
+    BrdfModel,
+    Sampling,
+    EnvironmentEquirect,
+    EnvironmentCube,
+    Environment,
+    Material,
+    Estimate,
+    Mc,
+}
+
+impl Module {
+    /// Every module, in composition order.
+    pub const ALL: [Module; 14] = [
+        Module::Math,
+        Module::Color,
+        Module::BrdfFresnel,
+        Module::BrdfDistribution,
+        Module::BrdfShadowing,
+        Module::BrdfDiffuse,
+        Module::BrdfModel,
+        Module::Sampling,
+        Module::EnvironmentEquirect,
+        Module::EnvironmentCube,
+        Module::Environment,
+        Module::Material,
+        Module::Estimate,
+        Module::Mc,
+    ];
+
+    /// Path under shaders/, and the lumo-core module it mirrors.
+    pub fn path(self) -> &'static str {
+        match self {
+            Module::Math => "math.wgsl",
+            Module::Color => "color.wgsl",
+            Module::BrdfFresnel => "brdf/fresnel.wgsl",
+            Module::BrdfDistribution => "brdf/distribution.wgsl",
+            Module::BrdfShadowing => "brdf/shadowing.wgsl",
+            Module::BrdfDiffuse => "brdf/diffuse.wgsl",
+            Module::BrdfModel => "brdf/model.wgsl",
+            Module::Sampling => "sampling.wgsl",
+            Module::EnvironmentEquirect => "environment/equirect.wgsl",
+            Module::EnvironmentCube => "environment/cube.wgsl",
+            Module::Environment => "environment/environment.wgsl",
+            Module::Material => "material.wgsl",
+            Module::Estimate => "estimate/estimate.wgsl",
+            Module::Mc => "estimate/mc.wgsl",
+        }
+    }
+
+    /// The file's text.
+    pub fn source(self) -> &'static str {
+        match self {
+            Module::Math => include_str!("../shaders/math.wgsl"),
+            Module::Color => include_str!("../shaders/color.wgsl"),
+            Module::BrdfFresnel => include_str!("../shaders/brdf/fresnel.wgsl"),
+            Module::BrdfDistribution => include_str!("../shaders/brdf/distribution.wgsl"),
+            Module::BrdfShadowing => include_str!("../shaders/brdf/shadowing.wgsl"),
+            Module::BrdfDiffuse => include_str!("../shaders/brdf/diffuse.wgsl"),
+            Module::BrdfModel => include_str!("../shaders/brdf/model.wgsl"),
+            Module::Sampling => include_str!("../shaders/sampling.wgsl"),
+            Module::EnvironmentEquirect => include_str!("../shaders/environment/equirect.wgsl"),
+            Module::EnvironmentCube => include_str!("../shaders/environment/cube.wgsl"),
+            Module::Environment => include_str!("../shaders/environment/environment.wgsl"),
+            Module::Material => include_str!("../shaders/material.wgsl"),
+            Module::Estimate => include_str!("../shaders/estimate/estimate.wgsl"),
+            Module::Mc => include_str!("../shaders/estimate/mc.wgsl"),
+        }
+    }
+
+    /// The modules whose functions this one calls (the prelude is implied).
+    pub fn deps(self) -> &'static [Module] {
+        use Module::*;
+        match self {
+            Math | Color | BrdfModel | EnvironmentCube => &[],
+            BrdfFresnel | BrdfDistribution | BrdfDiffuse | EnvironmentEquirect | Environment => &[Math],
+            BrdfShadowing => &[BrdfDistribution],
+            Sampling => &[Math, BrdfDistribution, BrdfShadowing],
+            Material => &[
+                Color,
+                BrdfFresnel,
+                BrdfDistribution,
+                BrdfShadowing,
+                BrdfDiffuse,
+                BrdfModel,
+                Sampling,
+            ],
+            Estimate => &[Sampling, Material],
+            Mc => &[Sampling, Material, Estimate],
+        }
+    }
+}
+
+/// A constant shared by Rust and WGSL.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ConstValue {
+    F32(f32),
+    U32(u32),
+    Vec3([f32; 3]),
+}
+
+/// Every constant of the prelude, with the Rust value it is generated from.
+pub fn constants() -> Vec<(&'static str, ConstValue)> {
+    use ConstValue::*;
+    let mut c = vec![
+        ("PI", F32(PI)),
+        ("TAU", F32(TAU)),
+        ("FRAC_1_PI", F32(FRAC_1_PI)),
+        ("FRAC_PI_2", F32(FRAC_PI_2)),
+        ("MIN_DOT", F32(MIN_DOT)),
+        ("MIN_ALPHA", F32(MIN_ALPHA)),
+        ("DIELECTRIC_F0", F32(DIELECTRIC_F0)),
+        ("CLEARCOAT_F0", F32(CLEARCOAT_F0)),
+        ("LUMINANCE_WEIGHTS", Vec3(LUMINANCE_WEIGHTS.to_array())),
+        ("DISTRIBUTION_GGX", U32(distribution_tag(Distribution::Ggx))),
+        ("DISTRIBUTION_BECKMANN", U32(distribution_tag(Distribution::Beckmann))),
+        (
+            "DISTRIBUTION_BLINN_PHONG",
+            U32(distribution_tag(Distribution::BlinnPhong)),
+        ),
+        ("DIFFUSE_LAMBERT", U32(diffuse_tag(Diffuse::Lambert))),
+        (
+            "DIFFUSE_DISNEY_RENORMALIZED",
+            U32(diffuse_tag(Diffuse::DisneyRenormalized)),
+        ),
+        ("CUBE_FACE_POS_X", U32(cube::FACE_POS_X as u32)),
+        ("CUBE_FACE_NEG_X", U32(cube::FACE_NEG_X as u32)),
+        ("CUBE_FACE_POS_Y", U32(cube::FACE_POS_Y as u32)),
+        ("CUBE_FACE_NEG_Y", U32(cube::FACE_NEG_Y as u32)),
+        ("CUBE_FACE_POS_Z", U32(cube::FACE_POS_Z as u32)),
+        ("CUBE_FACE_NEG_Z", U32(cube::FACE_NEG_Z as u32)),
+    ];
+    for s in Shadowing::ALL {
+        c.push((shadowing_const_name(s), U32(shadowing_tag(s))));
+    }
+    for m in BrdfModel::ALL {
+        c.push((brdf_model_const_name(m), U32(brdf_model_tag(m))));
+    }
+    c
+}
+
+fn shadowing_const_name(s: Shadowing) -> &'static str {
+    match s {
+        Shadowing::CookTorrance => "SHADOWING_COOK_TORRANCE",
+        Shadowing::SmithSeparable => "SHADOWING_SMITH_SEPARABLE",
+        Shadowing::SmithCorrelated => "SHADOWING_SMITH_CORRELATED",
+        Shadowing::SchlickGgx => "SHADOWING_SCHLICK_GGX",
+        Shadowing::TriAce => "SHADOWING_TRI_ACE",
+    }
+}
+
+fn brdf_model_const_name(m: BrdfModel) -> &'static str {
+    match m {
+        BrdfModel::CookTorrance => "BRDF_MODEL_COOK_TORRANCE",
+        BrdfModel::Ue4 => "BRDF_MODEL_UE4",
+        BrdfModel::Frostbite => "BRDF_MODEL_FROSTBITE",
+        BrdfModel::TriAce => "BRDF_MODEL_TRI_ACE",
+    }
+}
+
+/// A WGSL f32 literal that parses back to exactly `x` (Rust's shortest
+/// round-trip decimal with the `f` suffix; tests/validate.rs checks the bits).
+fn f32_literal(x: f32) -> String {
+    format!("{x:?}f")
+}
+
+/// The generated prelude: every [`constants`] entry as a WGSL `const`.
+pub fn prelude() -> String {
+    let mut s = String::from("// prelude: generated by lumo-gpu/src/shaders.rs from lumo-core's values.\n");
+    for (name, value) in constants() {
+        let _ = match value {
+            ConstValue::F32(x) => writeln!(s, "const {name}: f32 = {};", f32_literal(x)),
+            ConstValue::U32(x) => writeln!(s, "const {name}: u32 = {x}u;"),
+            ConstValue::Vec3([x, y, z]) => writeln!(
+                s,
+                "const {name}: vec3<f32> = vec3<f32>({}, {}, {});",
+                f32_literal(x),
+                f32_literal(y),
+                f32_literal(z)
+            ),
+        };
+    }
+    s
+}
+
+/// `modules` and everything they depend on, in canonical order.
+pub fn closure(modules: &[Module]) -> Vec<Module> {
+    let mut need = [false; Module::ALL.len()];
+    let mut stack: Vec<Module> = modules.to_vec();
+    while let Some(m) = stack.pop() {
+        let i = Module::ALL.iter().position(|&x| x == m).expect("listed module");
+        if !need[i] {
+            need[i] = true;
+            stack.extend_from_slice(m.deps());
+        }
+    }
+    Module::ALL
+        .into_iter()
+        .zip(need)
+        .filter(|&(_, n)| n)
+        .map(|(m, _)| m)
+        .collect()
+}
+
+/// Prelude + the closure of `modules`, each file headed by its path.
+pub fn compose(modules: &[Module]) -> String {
+    let mut s = prelude();
+    for m in closure(modules) {
+        let _ = write!(s, "\n// ---- shaders/{} ----\n{}", m.path(), m.source());
+    }
+    s
+}
+
+/// The whole library (every module).
+pub fn library() -> String {
+    compose(&Module::ALL)
+}
+
+/// Parse and validate WGSL with naga, as wgpu will; errors are rendered
+/// with their source location.
+pub fn validate(source: &str) -> Result<(naga::Module, naga::valid::ModuleInfo), String> {
+    let module = naga::front::wgsl::parse_str(source).map_err(|e| e.emit_to_string(source))?;
+    let info = naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::default(),
+    )
+    .validate(&module)
+    .map_err(|e| e.emit_to_string(source))?;
+    Ok((module, info))
+}

@@ -1,0 +1,347 @@
+//! The parity harness: run a WGSL kernel body over records of vec4 inputs in
+//! a compute shader (the whole library composed in), read the outputs back,
+//! and compare them with the Rust values lane by lane.
+
+#![allow(dead_code)]
+
+use lumo_gpu::shaders;
+use lumo_gpu::{DevicePreference, GpuContext, GpuSurfacePoint};
+use std::sync::OnceLock;
+use wgpu::util::DeviceExt;
+
+/// One device for the whole test binary (hardware if present, else lavapipe).
+pub fn ctx() -> &'static GpuContext {
+    static CTX: OnceLock<GpuContext> = OnceLock::new();
+    CTX.get_or_init(|| {
+        let c = GpuContext::new(DevicePreference::Auto)
+            .unwrap_or_else(|e| panic!("no GPU device for the parity tests: {e}"));
+        eprintln!("parity device: {}", c.describe());
+        c
+    })
+}
+
+/// A record's lanes as raw bits: f32 values go in with `f`, u32 with `u`.
+pub type Rec = Vec<[u32; 4]>;
+
+pub fn f(v: [f32; 4]) -> [u32; 4] {
+    v.map(f32::to_bits)
+}
+
+pub fn u(v: [u32; 4]) -> [u32; 4] {
+    v
+}
+
+/// Run `body` (WGSL statements; `rec` is the record index, `argf(k)` /
+/// `argu(k)` read input vec4 k, `putf(k, v)` / `putu(k, v)` write output vec4
+/// k, `parity_sp[i]` the surface points) on every record.
+pub fn run_kernel(
+    name: &str,
+    body: &str,
+    records: &[Rec],
+    out_stride: usize,
+    surface_points: &[GpuSurfacePoint],
+) -> Vec<Vec<[u32; 4]>> {
+    let ctx = ctx();
+    let in_stride = records[0].len();
+    assert!(records.iter().all(|r| r.len() == in_stride));
+    let n = records.len();
+    let src = format!(
+        "{lib}
+// ---- parity kernel `{name}` ----
+@group(0) @binding(0) var<storage, read> parity_in: array<vec4<u32>>;
+@group(0) @binding(1) var<storage, read_write> parity_out: array<vec4<u32>>;
+@group(0) @binding(2) var<storage, read> parity_sp: array<SurfacePoint>;
+const IN_STRIDE: u32 = {in_stride}u;
+const OUT_STRIDE: u32 = {out_stride}u;
+const N_RECORDS: u32 = {n}u;
+var<private> rec: u32;
+fn argu(k: u32) -> vec4<u32> {{ return parity_in[rec * IN_STRIDE + k]; }}
+fn argf(k: u32) -> vec4<f32> {{ return bitcast<vec4<f32>>(parity_in[rec * IN_STRIDE + k]); }}
+fn putu(k: u32, v: vec4<u32>) {{ parity_out[rec * OUT_STRIDE + k] = v; }}
+fn putf(k: u32, v: vec4<f32>) {{ parity_out[rec * OUT_STRIDE + k] = bitcast<vec4<u32>>(v); }}
+fn b2f(b: bool) -> f32 {{ return select(0.0, 1.0, b); }}
+@compute @workgroup_size(64)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {{
+    rec = gid.x;
+    if rec >= N_RECORDS {{ return; }}
+    {body}
+}}
+",
+        lib = shaders::library()
+    );
+    if let Err(e) = shaders::validate(&src) {
+        panic!("kernel {name} does not validate:\n{e}");
+    }
+    let device = &ctx.device;
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(name),
+        source: wgpu::ShaderSource::Wgsl(src.into()),
+    });
+    let storage = |binding: u32, read_only: bool| wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    };
+    let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(name),
+        entries: &[storage(0, true), storage(1, false), storage(2, true)],
+    });
+    let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(name),
+        bind_group_layouts: &[Some(&bgl)],
+        immediate_size: 0,
+    });
+    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some(name),
+        layout: Some(&layout),
+        module: &module,
+        entry_point: Some("main"),
+        compilation_options: Default::default(),
+        cache: None,
+    });
+    let input: Vec<[u32; 4]> = records.iter().flatten().copied().collect();
+    let in_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("parity in"),
+        contents: bytemuck::cast_slice(&input),
+        usage: wgpu::BufferUsages::STORAGE,
+    });
+    let sps: Vec<GpuSurfacePoint> = if surface_points.is_empty() {
+        vec![GpuSurfacePoint::default()]
+    } else {
+        surface_points.to_vec()
+    };
+    let sp_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("parity surface points"),
+        contents: bytemuck::cast_slice(&sps),
+        usage: wgpu::BufferUsages::STORAGE,
+    });
+    let out_size = (n * out_stride * 16) as u64;
+    let out_buf = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("parity out"),
+        size: out_size,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    });
+    let read_buf = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("parity readback"),
+        size: out_size,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some(name),
+        layout: &bgl,
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: in_buf.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: out_buf.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: sp_buf.as_entire_binding(),
+            },
+        ],
+    });
+    let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(name) });
+    {
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some(name),
+            timestamp_writes: None,
+        });
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &bind, &[]);
+        pass.dispatch_workgroups(n.div_ceil(64) as u32, 1, 1);
+    }
+    enc.copy_buffer_to_buffer(&out_buf, 0, &read_buf, 0, out_size);
+    ctx.queue.submit([enc.finish()]);
+    read_buf.map_async(wgpu::MapMode::Read, .., |r| r.expect("map readback"));
+    device.poll(wgpu::PollType::wait_indefinitely()).expect("poll");
+    let data: Vec<[u32; 4]> = {
+        let view = read_buf.get_mapped_range(..).expect("mapped");
+        bytemuck::cast_slice(&view).to_vec()
+    };
+    read_buf.unmap();
+    data.chunks(out_stride).map(|c| c.to_vec()).collect()
+}
+
+/// How a named output compares.
+#[derive(Clone, Copy, Debug)]
+pub enum Kind {
+    /// Each lane: |a − b| / max(|a|, |b|, 1e-6) < 1e-4.
+    Rel,
+    /// The lanes as one vector (a direction or texture coordinate):
+    /// |a − b| / max(|a|, |b|, 1e-6) < 1e-4 — a lane near 0 of a unit vector
+    /// is meaningful only relative to the vector's length.
+    Vector,
+    /// Bit-exact (integers, hashes, tags, exact conversions).
+    Bits,
+}
+
+/// A named output: vec4 `slot`, lanes `first..first + count`.
+#[derive(Clone, Copy, Debug)]
+pub struct Check {
+    pub name: &'static str,
+    pub slot: usize,
+    pub first: usize,
+    pub count: usize,
+    pub kind: Kind,
+}
+
+pub const fn rel(name: &'static str, slot: usize, first: usize, count: usize) -> Check {
+    Check {
+        name,
+        slot,
+        first,
+        count,
+        kind: Kind::Rel,
+    }
+}
+pub const fn vector(name: &'static str, slot: usize, first: usize, count: usize) -> Check {
+    Check {
+        name,
+        slot,
+        first,
+        count,
+        kind: Kind::Vector,
+    }
+}
+pub const fn bits(name: &'static str, slot: usize, first: usize, count: usize) -> Check {
+    Check {
+        name,
+        slot,
+        first,
+        count,
+        kind: Kind::Bits,
+    }
+}
+
+pub const TOLERANCE: f32 = 1e-4;
+
+fn rel_err(a: f32, b: f32) -> f32 {
+    if a == b || (a.is_nan() && b.is_nan()) {
+        return 0.0;
+    }
+    if !a.is_finite() || !b.is_finite() {
+        return f32::INFINITY;
+    }
+    (a - b).abs() / a.abs().max(b.abs()).max(1e-6)
+}
+
+/// Compare GPU outputs with CPU outputs (same shape, raw bits); print the
+/// worst error per check and panic if any exceeds [`TOLERANCE`] (or, for
+/// `Bits`, differs at all). `skip(rec, check)` leaves lanes out (e.g. the
+/// direction of a sample both sides flagged invalid).
+pub fn compare(
+    group: &str,
+    checks: &[Check],
+    inputs: &[Rec],
+    gpu: &[Vec<[u32; 4]>],
+    cpu: &[Vec<[u32; 4]>],
+    skip: impl Fn(usize, &Check) -> bool,
+) {
+    compare_with(group, checks, inputs, gpu, cpu, skip, true)
+}
+
+/// [`compare`], asserting only when `enforce` (else the errors are reported).
+pub fn compare_with(
+    group: &str,
+    checks: &[Check],
+    inputs: &[Rec],
+    gpu: &[Vec<[u32; 4]>],
+    cpu: &[Vec<[u32; 4]>],
+    skip: impl Fn(usize, &Check) -> bool,
+    enforce: bool,
+) {
+    assert_eq!(gpu.len(), cpu.len());
+    let mut failures = Vec::new();
+    let mut lines = Vec::new();
+    for c in checks {
+        let mut worst = 0.0f32;
+        let mut worst_at = 0usize;
+        let mut compared = 0usize;
+        for (r, (g, e)) in gpu.iter().zip(cpu).enumerate() {
+            if skip(r, c) {
+                continue;
+            }
+            compared += 1;
+            let gl = &g[c.slot][c.first..c.first + c.count];
+            let el = &e[c.slot][c.first..c.first + c.count];
+            let err = match c.kind {
+                Kind::Bits => {
+                    if gl == el {
+                        0.0
+                    } else {
+                        f32::INFINITY
+                    }
+                }
+                Kind::Rel => gl
+                    .iter()
+                    .zip(el)
+                    .map(|(&a, &b)| rel_err(f32::from_bits(a), f32::from_bits(b)))
+                    .fold(0.0, f32::max),
+                Kind::Vector => {
+                    let a: Vec<f32> = gl.iter().map(|&x| f32::from_bits(x)).collect();
+                    let b: Vec<f32> = el.iter().map(|&x| f32::from_bits(x)).collect();
+                    if a == b {
+                        0.0
+                    } else {
+                        let norm = |v: &[f32]| v.iter().map(|x| x * x).sum::<f32>().sqrt();
+                        let d: Vec<f32> = a.iter().zip(&b).map(|(x, y)| x - y).collect();
+                        let e = norm(&d) / norm(&a).max(norm(&b)).max(1e-6);
+                        if e.is_nan() {
+                            f32::INFINITY
+                        } else {
+                            e
+                        }
+                    }
+                }
+            };
+            if err > worst || (err.is_infinite() && worst.is_finite()) {
+                worst = err;
+                worst_at = r;
+            }
+        }
+        let limit = match c.kind {
+            Kind::Bits => 0.0,
+            _ => TOLERANCE,
+        };
+        lines.push(format!(
+            "  {:<40} {:>6} {:>10.3e}{}",
+            c.name,
+            compared,
+            worst,
+            if matches!(c.kind, Kind::Bits) { " (bits)" } else { "" }
+        ));
+        if enforce && worst > limit {
+            let show = |v: &[[u32; 4]]| {
+                v.iter()
+                    .map(|q| format!("{:?}|{:?}", q.map(f32::from_bits), q))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            };
+            failures.push(format!(
+                "{}: error {:e} at record {}\n  input {}\n  gpu   {}\n  cpu   {}",
+                c.name,
+                worst,
+                worst_at,
+                show(&inputs[worst_at]),
+                show(&gpu[worst_at]),
+                show(&cpu[worst_at])
+            ));
+        }
+    }
+    eprintln!(
+        "parity {group}: name, records compared, max error\n{}",
+        lines.join("\n")
+    );
+    assert!(failures.is_empty(), "parity {group} failed:\n{}", failures.join("\n"));
+}
