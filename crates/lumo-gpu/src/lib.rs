@@ -2,6 +2,7 @@
 //!
 //! - [`context`]: adapter selection (hardware GPU, or a software adapter such
 //!   as Mesa's lavapipe) and the device, with the optional features granted.
+//! - [`environment`]: the environment cube map uploaded (Rgba16Float, all mips).
 //! - [`shaders`]: the WGSL library, one file per lumo-core module with the
 //!   same function names prefixed by module (`brdf_d_ggx`,
 //!   `sampling_hammersley`, `material_eval`, …), composed by concatenation
@@ -14,6 +15,7 @@
 //! and compares (relative error < 1e-4, hashes bit-exact).
 
 pub mod context;
+pub mod environment;
 pub mod shaders;
 pub mod types;
 

@@ -1,0 +1,172 @@
+//! The environment on the GPU: lumo-core's cube map (Vulkan/KTX2 face order,
+//! box-filtered mips) uploaded as an Rgba16Float cube texture with its full
+//! mip chain, and a trilinear sampler. Vulkan cube sampling is seamless
+//! across faces, as lumo-core's `CubeMap::trilinear` is.
+//!
+//! Rgba16Float keeps 11 significant bits (relative 4.9e-4) up to 65504,
+//! enough for suns of the CC0 maps (peaks ~4·10⁴); larger values saturate to
+//! the largest finite half rather than becoming infinite.
+
+use crate::GpuContext;
+use lumo_core::environment::cube::CubeMap;
+use lumo_core::environment::Environment;
+
+/// An uploaded environment.
+pub struct GpuEnvironment {
+    pub texture: wgpu::Texture,
+    /// Cube view over all mips.
+    pub view: wgpu::TextureView,
+    /// Linear min/mag/mip filtering, clamped addressing.
+    pub sampler: wgpu::Sampler,
+    pub size: u32,
+    pub mip_count: u32,
+    pub intensity: f32,
+    pub rotation_deg: f32,
+}
+
+/// Largest finite f16.
+const HALF_MAX: f32 = 65504.0;
+
+/// f32 → IEEE binary16 bits, round to nearest even, saturating at ±65504
+/// (no infinities in the environment), flushing values below 2⁻²⁴ to 0.
+pub fn f32_to_f16_bits(x: f32) -> u16 {
+    let x = if x.is_nan() { 0.0 } else { x.clamp(-HALF_MAX, HALF_MAX) };
+    let bits = x.to_bits();
+    let sign = ((bits >> 16) & 0x8000) as u16;
+    let exp = ((bits >> 23) & 0xff) as i32;
+    let mant = bits & 0x007f_ffff;
+    let e = exp - 127 + 15;
+    if e >= 31 {
+        return sign | 0x7bff;
+    }
+    if e <= 0 {
+        // Subnormal half: value = mant' · 2⁻²⁴.
+        if e < -10 {
+            return sign;
+        }
+        let m = mant | 0x0080_0000;
+        let shift = (14 - e) as u32;
+        let half = 1u32 << (shift - 1);
+        let rounded = (m + half - 1 + ((m >> shift) & 1)) >> shift;
+        return sign | rounded as u16;
+    }
+    let mut h = ((e as u32) << 10) | (mant >> 13);
+    // Round to nearest even on the 13 dropped bits.
+    let rest = mant & 0x1fff;
+    if rest > 0x1000 || (rest == 0x1000 && (h & 1) == 1) {
+        h += 1;
+    }
+    if h >= 0x7c00 {
+        return sign | 0x7bff;
+    }
+    sign | h as u16
+}
+
+impl GpuEnvironment {
+    /// Upload `env`'s cube map and mips.
+    pub fn upload(ctx: &GpuContext, env: &Environment) -> GpuEnvironment {
+        let mut g = Self::upload_cube(ctx, &env.cube);
+        g.intensity = env.intensity;
+        g.rotation_deg = env.rotation_deg();
+        g
+    }
+
+    /// Upload a cube map as it is (intensity 1, no rotation).
+    pub fn upload_cube(ctx: &GpuContext, cube: &CubeMap) -> GpuEnvironment {
+        let size = cube.size() as u32;
+        let mip_count = cube.mip_count() as u32;
+        let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("lumo environment cube"),
+            size: wgpu::Extent3d {
+                width: size,
+                height: size,
+                depth_or_array_layers: 6,
+            },
+            mip_level_count: mip_count,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba16Float,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        for (level, l) in cube.levels.iter().enumerate() {
+            let n = l.size as u32;
+            for (face, texels) in l.faces.iter().enumerate() {
+                let mut data: Vec<u16> = Vec::with_capacity(texels.len() * 4);
+                for t in texels {
+                    data.extend_from_slice(&[f32_to_f16_bits(t.x), f32_to_f16_bits(t.y), f32_to_f16_bits(t.z), 0x3c00]);
+                }
+                ctx.queue.write_texture(
+                    wgpu::TexelCopyTextureInfo {
+                        texture: &texture,
+                        mip_level: level as u32,
+                        origin: wgpu::Origin3d {
+                            x: 0,
+                            y: 0,
+                            z: face as u32,
+                        },
+                        aspect: wgpu::TextureAspect::All,
+                    },
+                    bytemuck::cast_slice(&data),
+                    wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(n * 8),
+                        rows_per_image: Some(n),
+                    },
+                    wgpu::Extent3d {
+                        width: n,
+                        height: n,
+                        depth_or_array_layers: 1,
+                    },
+                );
+            }
+        }
+        let view = texture.create_view(&wgpu::TextureViewDescriptor {
+            label: Some("lumo environment cube view"),
+            dimension: Some(wgpu::TextureViewDimension::Cube),
+            ..Default::default()
+        });
+        let sampler = ctx.device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("lumo environment sampler"),
+            address_mode_u: wgpu::AddressMode::ClampToEdge,
+            address_mode_v: wgpu::AddressMode::ClampToEdge,
+            address_mode_w: wgpu::AddressMode::ClampToEdge,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            mipmap_filter: wgpu::MipmapFilterMode::Linear,
+            ..Default::default()
+        });
+        GpuEnvironment {
+            texture,
+            view,
+            sampler,
+            size,
+            mip_count,
+            intensity: 1.0,
+            rotation_deg: 0.0,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn f16_conversion() {
+        // Exact values and rounding, checked against IEEE binary16 bit patterns.
+        assert_eq!(f32_to_f16_bits(1.0), 0x3c00);
+        assert_eq!(f32_to_f16_bits(-2.0), 0xc000);
+        assert_eq!(f32_to_f16_bits(0.5), 0x3800);
+        assert_eq!(f32_to_f16_bits(65504.0), 0x7bff);
+        assert_eq!(f32_to_f16_bits(1e9), 0x7bff);
+        assert_eq!(f32_to_f16_bits(f32::INFINITY), 0x7bff);
+        assert_eq!(f32_to_f16_bits(f32::NAN), 0);
+        assert_eq!(f32_to_f16_bits(0.0), 0);
+        assert_eq!(f32_to_f16_bits(5.960_464_5e-8), 0x0001); // smallest subnormal 2⁻²⁴
+        assert_eq!(f32_to_f16_bits(6.097_555_2e-5), 0x03ff); // largest subnormal
+        assert_eq!(f32_to_f16_bits(6.103_515_6e-5), 0x0400); // smallest normal 2⁻¹⁴
+        assert_eq!(f32_to_f16_bits(1.0 + 1.0 / 2048.0), 0x3c00); // tie → even
+        assert_eq!(f32_to_f16_bits(1.0 + 3.0 / 2048.0), 0x3c02); // tie → even (up)
+        assert_eq!(f32_to_f16_bits(33664.0), 0x781c);
+    }
+}

@@ -1,0 +1,146 @@
+//! The uploaded environment samples like lumo-core's cube map: the same face
+//! orientation (Vulkan/KTX2 table), the same texel centres, mip levels and
+//! trilinear blend, to half-float precision.
+
+use lumo_core::environment::builtin::builtin_image;
+use lumo_core::environment::cube::dir_to_face;
+use lumo_core::environment::equirect::uv_to_dir;
+use lumo_core::environment::Environment;
+use lumo_core::glam::{Vec2, Vec3};
+use lumo_gpu::environment::GpuEnvironment;
+use lumo_gpu::{DevicePreference, GpuContext};
+use wgpu::util::DeviceExt;
+
+const KERNEL: &str = r#"
+@group(0) @binding(0) var env_cube: texture_cube<f32>;
+@group(0) @binding(1) var env_sampler: sampler;
+@group(0) @binding(2) var<storage, read> queries: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read_write> results: array<vec4<f32>>;
+@compute @workgroup_size(64)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if i >= arrayLength(&queries) { return; }
+    let q = queries[i];
+    results[i] = textureSampleLevel(env_cube, env_sampler, q.xyz, q.w);
+}
+"#;
+
+/// Sample the GPU cube at (direction, lod) queries.
+fn sample_gpu(ctx: &GpuContext, env: &GpuEnvironment, queries: &[[f32; 4]]) -> Vec<[f32; 4]> {
+    let device = &ctx.device;
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("env sample"),
+        source: wgpu::ShaderSource::Wgsl(KERNEL.into()),
+    });
+    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some("env sample"),
+        layout: None,
+        module: &module,
+        entry_point: Some("main"),
+        compilation_options: Default::default(),
+        cache: None,
+    });
+    let q = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("queries"),
+        contents: bytemuck::cast_slice(queries),
+        usage: wgpu::BufferUsages::STORAGE,
+    });
+    let size = (queries.len() * 16) as u64;
+    let out = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("results"),
+        size,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    });
+    let read = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("readback"),
+        size,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("env sample"),
+        layout: &pipeline.get_bind_group_layout(0),
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(&env.view),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: wgpu::BindingResource::Sampler(&env.sampler),
+            },
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: q.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 3,
+                resource: out.as_entire_binding(),
+            },
+        ],
+    });
+    let mut enc = device.create_command_encoder(&Default::default());
+    {
+        let mut pass = enc.begin_compute_pass(&Default::default());
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &bind, &[]);
+        pass.dispatch_workgroups(queries.len().div_ceil(64) as u32, 1, 1);
+    }
+    enc.copy_buffer_to_buffer(&out, 0, &read, 0, size);
+    ctx.queue.submit([enc.finish()]);
+    read.map_async(wgpu::MapMode::Read, .., |r| r.expect("map"));
+    device.poll(wgpu::PollType::wait_indefinitely()).expect("poll");
+    let data: Vec<[f32; 4]> = bytemuck::cast_slice(&read.get_mapped_range(..).expect("mapped")).to_vec();
+    read.unmap();
+    data
+}
+
+/// Distance (in texels of `level`) from the nearest face edge.
+fn texels_from_edge(d: Vec3, size: usize, lod: f32) -> f32 {
+    let n = (size >> (lod.ceil() as usize).min(31)).max(1) as f32;
+    let (_, st) = dir_to_face(d);
+    let e = st.x.min(st.y).min(1.0 - st.x).min(1.0 - st.y);
+    e * n
+}
+
+#[test]
+fn gpu_cube_samples_like_the_cpu_cube() {
+    let ctx = GpuContext::new(DevicePreference::Auto).expect("a GPU device (lavapipe in CI)");
+    // A smooth map (every direction its own colour) and the sky with its sun.
+    // Measured on lavapipe: 3.7e-4 (axes) and 3.8e-4 (sky); bound 4× that.
+    for (name, rel_tol) in [("axes", 1.5e-3f32), ("sky", 1.5e-3)] {
+        let env = Environment::from_equirect(builtin_image(name).unwrap(), 0.0, 1.0);
+        let gpu = GpuEnvironment::upload(&ctx, &env);
+        assert_eq!(gpu.mip_count as usize, env.cube.mip_count());
+        let mut queries = Vec::new();
+        for i in 0..4096u32 {
+            let uv = Vec2::new((i as f32 * 0.618_034) % 1.0, (i as f32 + 0.5) / 4096.0);
+            let d = uv_to_dir(uv);
+            let lod = (i % 7) as f32 * 0.75;
+            queries.push([d.x, d.y, d.z, lod]);
+        }
+        let got = sample_gpu(&ctx, &gpu, &queries);
+        let (mut worst, mut compared) = (0.0f32, 0usize);
+        for (q, g) in queries.iter().zip(&got) {
+            let d = Vec3::new(q[0], q[1], q[2]);
+            // Away from face edges: the two seamless schemes differ only
+            // within a texel of an edge (Vulkan blends the neighbour face's
+            // texels, lumo-core re-projects them).
+            if texels_from_edge(d, env.cube.size(), q[3]) < 1.5 {
+                continue;
+            }
+            let want = env.cube.trilinear(d, q[3]);
+            let g = Vec3::new(g[0], g[1], g[2]);
+            // Half floats: 2⁻¹¹ relative per texel; the GPU's fixed-point
+            // filter weights (8 bits in Vulkan's minimum) add a fraction of
+            // a texel step; plus an absolute floor for dark texels.
+            let err = (g - want).abs().max_element() / (want.max_element() + 1e-2);
+            worst = worst.max(err);
+            compared += 1;
+            assert!(err < rel_tol, "{name}: dir {d} lod {}: gpu {g} cpu {want}", q[3]);
+        }
+        assert!(compared > 3000, "{name}: only {compared} interior queries");
+        eprintln!("{name}: {compared} lookups, worst relative difference {worst:.2e}");
+    }
+}
