@@ -163,7 +163,7 @@ mod tests {
         assert_eq!(f32_to_f16_bits(f32::NAN), 0);
         assert_eq!(f32_to_f16_bits(0.0), 0);
         assert_eq!(f32_to_f16_bits(5.960_464_5e-8), 0x0001); // smallest subnormal 2⁻²⁴
-        assert_eq!(f32_to_f16_bits(6.097_555_2e-5), 0x03ff); // largest subnormal
+        assert_eq!(f32_to_f16_bits(6.097_555e-5), 0x03ff); // largest subnormal
         assert_eq!(f32_to_f16_bits(6.103_515_6e-5), 0x0400); // smallest normal 2⁻¹⁴
         assert_eq!(f32_to_f16_bits(1.0 + 1.0 / 2048.0), 0x3c00); // tie → even
         assert_eq!(f32_to_f16_bits(1.0 + 3.0 / 2048.0), 0x3c02); // tie → even (up)
