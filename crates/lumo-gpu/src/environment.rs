@@ -63,16 +63,18 @@ pub fn f32_to_f16_bits(x: f32) -> u16 {
 }
 
 impl GpuEnvironment {
-    /// Upload `env`'s cube map and mips.
+    /// Upload `env`'s cube level 0 and build the mip chain on the GPU.
     pub fn upload(ctx: &GpuContext, env: &Environment) -> GpuEnvironment {
-        let mut g = Self::upload_cube(ctx, &env.cube);
+        let mut g = Self::upload_cube(ctx, &env.cube, MipSource::Gpu);
         g.intensity = env.intensity;
         g.rotation_deg = env.rotation_deg();
         g
     }
 
-    /// Upload a cube map as it is (intensity 1, no rotation).
-    pub fn upload_cube(ctx: &GpuContext, cube: &CubeMap) -> GpuEnvironment {
+    /// Upload a cube map (intensity 1, no rotation), its mips either
+    /// copied from lumo-core's or built on the GPU from level 0 — the same
+    /// 2×2 box filter (`CubeMap::with_mips`), in a compute shader.
+    pub fn upload_cube(ctx: &GpuContext, cube: &CubeMap, mips: MipSource) -> GpuEnvironment {
         let size = cube.size() as u32;
         let mip_count = cube.mip_count() as u32;
         let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
@@ -86,10 +88,16 @@ impl GpuEnvironment {
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
             format: wgpu::TextureFormat::Rgba16Float,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::COPY_DST
+                | wgpu::TextureUsages::STORAGE_BINDING,
             view_formats: &[],
         });
-        for (level, l) in cube.levels.iter().enumerate() {
+        let uploaded = match mips {
+            MipSource::Cpu => cube.levels.len(),
+            MipSource::Gpu => 1,
+        };
+        for (level, l) in cube.levels.iter().enumerate().take(uploaded) {
             let n = l.size as u32;
             for (face, texels) in l.faces.iter().enumerate() {
                 let mut data: Vec<u16> = Vec::with_capacity(texels.len() * 4);
@@ -121,6 +129,9 @@ impl GpuEnvironment {
                 );
             }
         }
+        if mips == MipSource::Gpu {
+            generate_mips(ctx, &texture, size, mip_count);
+        }
         let view = texture.create_view(&wgpu::TextureViewDescriptor {
             label: Some("lumo environment cube view"),
             dimension: Some(wgpu::TextureViewDimension::Cube),
@@ -146,6 +157,91 @@ impl GpuEnvironment {
             rotation_deg: 0.0,
         }
     }
+}
+
+/// Where an uploaded cube's mip levels come from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MipSource {
+    /// lumo-core's box-filtered levels, copied.
+    Cpu,
+    /// Built on the GPU from level 0 by the same 2×2 box filter.
+    Gpu,
+}
+
+/// One 2×2 box-filter step per dispatch: texel (x, y) of level l is the mean
+/// of texels (2x, 2y) … (2x+1, 2y+1) of level l − 1 (clamped for odd sizes,
+/// exactly as `CubeMap::with_mips`), each face a layer.
+const MIP_KERNEL: &str = r#"
+@group(0) @binding(0) var src: texture_2d_array<f32>;
+@group(0) @binding(1) var dst: texture_storage_2d_array<rgba16float, write>;
+@compute @workgroup_size(8, 8, 1)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let n = textureDimensions(dst);
+    if gid.x >= n.x || gid.y >= n.y { return; }
+    let m = textureDimensions(src) - vec2<u32>(1u, 1u);
+    let x0 = min(2u * gid.x, m.x);
+    let y0 = min(2u * gid.y, m.y);
+    let x1 = min(2u * gid.x + 1u, m.x);
+    let y1 = min(2u * gid.y + 1u, m.y);
+    let f = i32(gid.z);
+    let s = textureLoad(src, vec2<u32>(x0, y0), f, 0) + textureLoad(src, vec2<u32>(x1, y0), f, 0)
+          + textureLoad(src, vec2<u32>(x0, y1), f, 0) + textureLoad(src, vec2<u32>(x1, y1), f, 0);
+    textureStore(dst, vec2<u32>(gid.x, gid.y), f, vec4<f32>(s.rgb * 0.25, 1.0));
+}
+"#;
+
+fn generate_mips(ctx: &GpuContext, texture: &wgpu::Texture, size: u32, mip_count: u32) {
+    let device = &ctx.device;
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("lumo cube mips"),
+        source: wgpu::ShaderSource::Wgsl(MIP_KERNEL.into()),
+    });
+    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some("lumo cube mips"),
+        layout: None,
+        module: &module,
+        entry_point: Some("main"),
+        compilation_options: Default::default(),
+        cache: None,
+    });
+    let level_view = |level: u32| {
+        texture.create_view(&wgpu::TextureViewDescriptor {
+            label: Some("lumo cube mip level"),
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            base_mip_level: level,
+            mip_level_count: Some(1),
+            ..Default::default()
+        })
+    };
+    let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("lumo cube mips"),
+    });
+    for level in 1..mip_count {
+        let (src, dst) = (level_view(level - 1), level_view(level));
+        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("lumo cube mips"),
+            layout: &pipeline.get_bind_group_layout(0),
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&src),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&dst),
+                },
+            ],
+        });
+        let n = (size >> level).max(1);
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("lumo cube mip"),
+            timestamp_writes: None,
+        });
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &bind, &[]);
+        pass.dispatch_workgroups(n.div_ceil(8), n.div_ceil(8), 6);
+    }
+    ctx.queue.submit([enc.finish()]);
 }
 
 #[cfg(test)]

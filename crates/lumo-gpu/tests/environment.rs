@@ -7,7 +7,7 @@ use lumo_core::environment::cube::dir_to_face;
 use lumo_core::environment::equirect::uv_to_dir;
 use lumo_core::environment::Environment;
 use lumo_core::glam::{Vec2, Vec3};
-use lumo_gpu::environment::GpuEnvironment;
+use lumo_gpu::environment::{GpuEnvironment, MipSource};
 use lumo_gpu::{DevicePreference, GpuContext};
 use wgpu::util::DeviceExt;
 
@@ -111,7 +111,7 @@ fn gpu_cube_samples_like_the_cpu_cube() {
     // Measured on lavapipe: 3.7e-4 (axes) and 3.8e-4 (sky); bound 4× that.
     for (name, rel_tol) in [("axes", 1.5e-3f32), ("sky", 1.5e-3)] {
         let env = Environment::from_equirect(builtin_image(name).unwrap(), 0.0, 1.0);
-        let gpu = GpuEnvironment::upload(&ctx, &env);
+        let gpu = GpuEnvironment::upload_cube(&ctx, &env.cube, MipSource::Cpu);
         assert_eq!(gpu.mip_count as usize, env.cube.mip_count());
         let mut queries = Vec::new();
         for i in 0..4096u32 {
@@ -143,4 +143,33 @@ fn gpu_cube_samples_like_the_cpu_cube() {
         assert!(compared > 3000, "{name}: only {compared} interior queries");
         eprintln!("{name}: {compared} lookups, worst relative difference {worst:.2e}");
     }
+}
+
+#[test]
+fn mips_built_on_the_gpu_equal_lumo_cores() {
+    let ctx = GpuContext::new(DevicePreference::Auto).expect("a GPU device (lavapipe in CI)");
+    let env = Environment::from_equirect(builtin_image("sky").unwrap(), 0.0, 1.0);
+    let gpu_mips = GpuEnvironment::upload_cube(&ctx, &env.cube, MipSource::Gpu);
+    let cpu_mips = GpuEnvironment::upload_cube(&ctx, &env.cube, MipSource::Cpu);
+    let mut queries = Vec::new();
+    for i in 0..2048u32 {
+        let d = uv_to_dir(Vec2::new((i as f32 * 0.618_034) % 1.0, (i as f32 + 0.5) / 2048.0));
+        // Every level, including the 1×1 one (the sun averaged over the sphere).
+        queries.push([d.x, d.y, d.z, (i % (gpu_mips.mip_count)) as f32]);
+    }
+    let a = sample_gpu(&ctx, &gpu_mips, &queries);
+    let b = sample_gpu(&ctx, &cpu_mips, &queries);
+    let mut worst = 0.0f32;
+    for (x, y) in a.iter().zip(&b) {
+        for c in 0..3 {
+            // The GPU averages half floats and rounds each level to half;
+            // lumo-core averages f32 and rounds once: up to one half-ulp
+            // (2⁻¹¹ = 4.9e-4 relative) per level, 3.9e-3 after 8 levels.
+            // Measured 2.9e-3.
+            let e = (x[c] - y[c]).abs() / (y[c].abs() + 1e-3);
+            worst = worst.max(e);
+        }
+    }
+    eprintln!("GPU vs CPU mips: worst relative difference {worst:.2e}");
+    assert!(worst < 5e-3, "{worst}");
 }
