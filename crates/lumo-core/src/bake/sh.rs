@@ -1,1 +1,180 @@
-//! (being written)
+//! Diffuse irradiance as nine spherical-harmonic coefficients (Ramamoorthi &
+//! Hanrahan 2001, "An Efficient Representation for Irradiance Environment
+//! Maps").
+//!
+//! Basis: real SH of bands 0–2 with the paper's constants (its eq. 3),
+//! evaluated on the components (x, y, z) of a unit direction **in lumo's
+//! environment frame as they are** (+Y up; the paper's z axis is lumo's z,
+//! not the up axis — irradiance convolution acts per band, so any
+//! orthonormal frame gives the same E(n)). Coefficient order is the usual
+//! index l(l+1)+m, i.e. the paper's Y00; Y1−1, Y10, Y11; Y2−2, Y2−1, Y20,
+//! Y21, Y22:
+//!
+//! ```text
+//!   [0] Y00  = 0.282095
+//!   [1] Y1−1 = 0.488603 y     [2] Y10 = 0.488603 z     [3] Y11 = 0.488603 x
+//!   [4] Y2−2 = 1.092548 xy    [5] Y2−1 = 1.092548 yz   [6] Y20 = 0.315392 (3z² − 1)
+//!   [7] Y21  = 1.092548 xz    [8] Y22  = 0.546274 (x² − y²)
+//! ```
+//!
+//! Projection: L_lm = ∫ L(ω) Y_lm(ω) dω, by the exact solid angle of every
+//! texel and the radiance and Y at its centre (sums in f64). Irradiance
+//! (the paper's eq. 7 with Â0 = π, Â1 = 2π/3, Â2 = π/4, the clamped-cosine
+//! kernel's band coefficients): E(n) = Σ Â_l L_lm Y_lm(n). The nine-term E
+//! is exact for radiance of bands ≤ 2; for a general map the paper bounds
+//! the truncation error by 9 % at worst and ~1–3 % on average.
+
+use crate::environment::cube::{face_dir, CubeLevel};
+use crate::environment::equirect::{uv_to_dir, Equirect};
+use glam::{DVec3, Vec2, Vec3};
+use std::f32::consts::PI;
+
+/// The paper's normalisation constants.
+pub const Y00: f32 = 0.282_095;
+pub const Y1: f32 = 0.488_603;
+pub const Y2_OFF: f32 = 1.092_548;
+pub const Y20: f32 = 0.315_392;
+pub const Y22: f32 = 0.546_274;
+
+/// Clamped-cosine band coefficients Â_l for l = 0, 1, 2.
+pub const A_HAT: [f32; 3] = [PI, 2.0 * PI / 3.0, PI / 4.0];
+
+/// Band of coefficient index i.
+const BAND: [usize; 9] = [0, 1, 1, 1, 2, 2, 2, 2, 2];
+
+/// Nine RGB SH coefficients of radiance (order: see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sh9 {
+    pub coeffs: [Vec3; 9],
+}
+
+/// The nine basis functions at unit direction `d`.
+#[inline]
+pub fn basis(d: Vec3) -> [f32; 9] {
+    let (x, y, z) = (d.x, d.y, d.z);
+    [
+        Y00,
+        Y1 * y,
+        Y1 * z,
+        Y1 * x,
+        Y2_OFF * x * y,
+        Y2_OFF * y * z,
+        Y20 * (3.0 * z * z - 1.0),
+        Y2_OFF * x * z,
+        Y22 * (x * x - y * y),
+    ]
+}
+
+/// Accumulator of Σ L Y Ω in f64.
+struct Acc([DVec3; 9]);
+
+impl Acc {
+    fn new() -> Self {
+        Acc([DVec3::ZERO; 9])
+    }
+
+    #[inline]
+    fn add(&mut self, d: Vec3, radiance: Vec3, omega: f64) {
+        let l = radiance.as_dvec3() * omega;
+        for (c, y) in self.0.iter_mut().zip(basis(d)) {
+            *c += l * y as f64;
+        }
+    }
+
+    fn finish(self) -> Sh9 {
+        Sh9 {
+            coeffs: self.0.map(|c| c.as_vec3()),
+        }
+    }
+}
+
+/// Radiance projection of an equirect: Σ L(texel) Y(d_centre) Ω_row, with
+/// the exact row solid angle (2π/W)(cos θ₀ − cos θ₁).
+pub fn project_equirect(eq: &Equirect) -> Sh9 {
+    let (w, h) = (eq.width(), eq.height());
+    let img = eq.image();
+    let mut acc = Acc::new();
+    for y in 0..h {
+        // Exact in f64 (the f32 row solid angle loses digits near the poles).
+        let t0 = y as f64 / h as f64 * std::f64::consts::PI;
+        let t1 = (y + 1) as f64 / h as f64 * std::f64::consts::PI;
+        let omega = std::f64::consts::TAU / w as f64 * (t0.cos() - t1.cos());
+        let v = (y as f32 + 0.5) / h as f32;
+        for x in 0..w {
+            let d = uv_to_dir(Vec2::new((x as f32 + 0.5) / w as f32, v));
+            acc.add(d, img.get(x, y), omega);
+        }
+    }
+    acc.finish()
+}
+
+/// ∫∫ da db / (1 + a² + b²)^{3/2} from the face centre to (a, b): the
+/// solid angle's antiderivative on a cube face, atan(ab / √(a² + b² + 1)).
+#[inline]
+fn face_area(a: f64, b: f64) -> f64 {
+    (a * b / (a * a + b * b + 1.0).sqrt()).atan()
+}
+
+/// Exact solid angle of texel (x, y) of an `n`×`n` cube face (the four
+/// corners' signed areas).
+pub fn cube_texel_solid_angle(x: usize, y: usize, n: usize) -> f64 {
+    let inv = 2.0 / n as f64;
+    let (a0, a1) = (x as f64 * inv - 1.0, (x + 1) as f64 * inv - 1.0);
+    let (b0, b1) = (y as f64 * inv - 1.0, (y + 1) as f64 * inv - 1.0);
+    face_area(a1, b1) - face_area(a0, b1) - face_area(a1, b0) + face_area(a0, b0)
+}
+
+/// Radiance projection of one cube level, with exact texel solid angles and
+/// texel-centre directions.
+pub fn project_cube(level: &CubeLevel) -> Sh9 {
+    let n = level.size;
+    let mut acc = Acc::new();
+    for y in 0..n {
+        for x in 0..n {
+            let omega = cube_texel_solid_angle(x, y, n);
+            let sc = (x as f32 + 0.5) / n as f32 * 2.0 - 1.0;
+            let tc = (y as f32 + 0.5) / n as f32 * 2.0 - 1.0;
+            for (f, face) in level.faces.iter().enumerate() {
+                acc.add(face_dir(f, sc, tc).normalize(), face[y * n + x], omega);
+            }
+        }
+    }
+    acc.finish()
+}
+
+impl Sh9 {
+    pub const ZERO: Sh9 = Sh9 {
+        coeffs: [Vec3::ZERO; 9],
+    };
+
+    /// Band-limited radiance in unit direction `d`: Σ L_lm Y_lm(d).
+    #[inline]
+    pub fn radiance(&self, d: Vec3) -> Vec3 {
+        self.coeffs
+            .iter()
+            .zip(basis(d))
+            .fold(Vec3::ZERO, |s, (&c, y)| s + c * y)
+    }
+
+    /// Irradiance at unit normal `n`: Σ Â_l L_lm Y_lm(n).
+    #[inline]
+    pub fn irradiance(&self, n: Vec3) -> Vec3 {
+        let y = basis(n);
+        (0..9).fold(Vec3::ZERO, |s, i| s + self.coeffs[i] * (A_HAT[BAND[i]] * y[i]))
+    }
+
+    /// Outgoing radiance of a Lambertian surface: albedo/π · E(n).
+    #[inline]
+    pub fn lambert_radiance(&self, n: Vec3, albedo: Vec3) -> Vec3 {
+        albedo * std::f32::consts::FRAC_1_PI * self.irradiance(n)
+    }
+
+    /// The coefficients pre-multiplied by Â_l/π, so that a shader's
+    /// Σ c'_lm Y_lm(n) is the Lambertian radiance for white albedo (the form
+    /// Filament's cmgen writes).
+    pub fn irradiance_over_pi(&self) -> Sh9 {
+        Sh9 {
+            coeffs: std::array::from_fn(|i| self.coeffs[i] * (A_HAT[BAND[i]] * std::f32::consts::FRAC_1_PI)),
+        }
+    }
+}
