@@ -17,6 +17,7 @@ use lumo_core::sampling::{
 use lumo_core::scene::Scene;
 use rayon::prelude::*;
 
+pub mod bake;
 pub mod cull;
 
 /// Tile edge in pixels.

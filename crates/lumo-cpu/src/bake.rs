@@ -1,0 +1,63 @@
+//! The parallel driver of lumo-core's precomputed IBL: prefiltered specular
+//! mip chains (faces × rows with rayon).
+
+use lumo_core::bake::prefilter::{roughness_for_mip, texel_dir, PrefilterKernel};
+use lumo_core::environment::cube::{CubeLevel, CubeMap};
+use lumo_core::glam::Vec3;
+use rayon::prelude::*;
+
+/// Prefilter `source` into a GGX specular chain of `mip_count` levels of
+/// `size`, `size/2`, … (at least 1²): mip m holds perceptual roughness
+/// m/(M − 1) ([`roughness_for_mip`]) filtered with `samples(m)` taps.
+/// Mip 0 (the mirror) is a copy of the source level 0 when `size` is the
+/// source's, else the source read at the matching level. `progress` is called
+/// from worker threads with the number of texels just finished (one row).
+pub fn prefilter_cube(
+    source: &CubeMap,
+    size: usize,
+    mip_count: usize,
+    samples: &dyn Fn(usize) -> u32,
+    progress: &(dyn Fn(usize) + Sync),
+) -> CubeMap {
+    let size = size.max(1);
+    let mip_count = mip_count.max(1);
+    let omega_p = source.texel_solid_angle();
+    let mut levels = Vec::with_capacity(mip_count);
+    for m in 0..mip_count {
+        let n = (size >> m).max(1);
+        let roughness = roughness_for_mip(m, mip_count);
+        if m == 0 && roughness == 0.0 && n == source.size() {
+            let l0 = &source.levels[0];
+            levels.push(CubeLevel::new(n, l0.faces.clone()));
+            progress(6 * n * n);
+            continue;
+        }
+        let kernel = if roughness == 0.0 {
+            None
+        } else {
+            Some(PrefilterKernel::new(roughness, samples(m), omega_p))
+        };
+        let mirror_lod = (source.size() as f32 / n as f32).log2().max(0.0);
+        let rows: Vec<Vec<Vec3>> = (0..6 * n)
+            .into_par_iter()
+            .map(|fy| {
+                let (face, y) = (fy / n, fy % n);
+                let row: Vec<Vec3> = (0..n)
+                    .map(|x| {
+                        let r = texel_dir(face, x, y, n);
+                        match &kernel {
+                            Some(k) => k.apply(source, r),
+                            None => source.trilinear(r, mirror_lod),
+                        }
+                    })
+                    .collect();
+                progress(n);
+                row
+            })
+            .collect();
+        let mut it = rows.into_iter();
+        let faces: [Vec<Vec3>; 6] = std::array::from_fn(|_| it.by_ref().take(n).flatten().collect());
+        levels.push(CubeLevel::new(n, faces));
+    }
+    CubeMap { levels }
+}
