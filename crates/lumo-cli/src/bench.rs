@@ -76,6 +76,7 @@ pub fn run(args: BenchArgs) -> Result<(), String> {
         let label = match mode {
             Mode::Mc => format!("mc {spp}+{spp} spp"),
             Mode::Reference => format!("reference {spp} spp"),
+            Mode::Prefiltered => format!("prefiltered {spp} spp"),
         };
         crate::outln!(
             "{label:<22} best {best:.3} s, mean {mean:.3} s over {} runs; {:.1} M samples/s (best)",

@@ -27,7 +27,8 @@ pub struct RenderArgs {
     /// Environment intensity multiplier (overrides the scene's).
     #[arg(long)]
     pub intensity: Option<f32>,
-    /// mc (the lecture's estimator) or reference (converged MIS ground truth).
+    /// mc (the lecture's estimator), reference (converged MIS ground truth) or
+    /// prefiltered (split sum from baked mips, SH irradiance and DFG table).
     #[arg(long, default_value = "mc")]
     pub mode: Mode,
     /// Samples per pixel: each lobe's count in mc, the total in reference.
@@ -45,6 +46,9 @@ pub struct RenderArgs {
     /// Turn off filtered importance sampling (mc reads only the full-resolution map).
     #[arg(long)]
     pub no_filter: bool,
+    /// Multiple-scattering energy compensation in the prefiltered mode.
+    #[arg(long)]
+    pub multiscatter: bool,
     #[arg(long)]
     pub width: Option<usize>,
     #[arg(long)]
@@ -191,6 +195,10 @@ pub fn settings_from(args: &RenderArgs) -> Result<RenderSettings, String> {
     if args.mode == Mode::Mc && s.mc.diffuse_samples == 0 && s.mc.specular_samples == 0 {
         return Err("mc needs at least one diffuse or specular sample".into());
     }
+    if args.mode == Mode::Prefiltered && args.spp.is_none() {
+        // No sampling in the shading: 16 sub-pixel positions box-filter the pixel.
+        s.reference_spp = 16;
+    }
     s.mc.cosine_diffuse = args.cosine;
     s.mc.filtered = !args.no_filter;
     Ok(s)
@@ -252,7 +260,16 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
             bar.set_draw_target(ProgressDrawTarget::stderr());
         }
     };
-    let img = pool.install(|| lumo_cpu::render(&scene, &env, &settings, &progress));
+    let ibl = (settings.mode == Mode::Prefiltered).then(|| {
+        let t = Instant::now();
+        let mut ibl = pool.install(|| lumo_cpu::bake::bake_ibl(&scene, &env, &|_| {}));
+        ibl.multiscatter = args.multiscatter;
+        if !args.quiet {
+            eprintln!("lumo: baked the prefiltered IBL in {:.2} s", t.elapsed().as_secs_f64());
+        }
+        ibl
+    });
+    let img = pool.install(|| lumo_cpu::render_with(&scene, &env, ibl.as_ref(), &settings, &progress));
     bar.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
     write_image(&output, &img, &exposure, args.tonemap)?;
@@ -263,6 +280,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
                 settings.mc.diffuse_samples, settings.mc.specular_samples
             ),
             Mode::Reference => format!("{} spp", settings.reference_spp),
+            Mode::Prefiltered => format!("{} sub-pixel samples", settings.reference_spp),
         };
         eprintln!(
             "lumo: wrote {} ({}x{}, {:?}, {}, {}, {:.2} s)",

@@ -539,3 +539,27 @@ fn depth_of_field_scene() {
     let o = lumo(&d, &["render", "--scene", "noap.toml", "-o", "x.png"]);
     assert_fails(&o, &["noap.toml", "aperture"], &d);
 }
+
+#[test]
+fn prefiltered_mode_renders() {
+    let d = scratch("prefiltered");
+    for extra in [&[][..], &["--multiscatter"][..]] {
+        let mut args = vec![
+            "render",
+            "--mode",
+            "prefiltered",
+            "--width",
+            "24",
+            "--height",
+            "24",
+            "-o",
+            "p.exr",
+            "-q",
+        ];
+        args.extend_from_slice(extra);
+        let o = lumo(&d, &args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let img = lumo_io::exr::read_exr(&d.join("p.exr")).unwrap();
+        assert!(img.pixels.iter().all(|p| p.is_finite() && p.min_element() >= 0.0));
+    }
+}

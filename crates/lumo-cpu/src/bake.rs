@@ -61,3 +61,34 @@ pub fn prefilter_cube(
     }
     CubeMap { levels }
 }
+
+/// Everything the `prefiltered` mode needs for `scene` under `env`: the
+/// GGX-prefiltered cube at the environment cube's size with its full mip
+/// chain and the default per-mip sample counts, SH9 irradiance of the
+/// full-resolution equirect, and a 32² DFG table (1024 samples per texel)
+/// for each (distribution, shadowing) pair the scene's materials use.
+pub fn bake_ibl(
+    scene: &lumo_core::scene::Scene,
+    env: &lumo_core::environment::Environment,
+    progress: &(dyn Fn(usize) + Sync),
+) -> lumo_core::estimate::prefiltered::PrefilteredIbl {
+    use lumo_core::bake::{dfg, prefilter::default_samples, sh};
+    let m = env.cube.mip_count();
+    let specular = prefilter_cube(&env.cube, env.cube.size(), m, &|mip| default_samples(mip, m), progress);
+    let irradiance = sh::project_equirect(&env.equirect);
+    let mut pairs = Vec::new();
+    for (_, mat) in &scene.materials {
+        let key = (
+            scene.brdf.distribution(),
+            mat.shadowing.unwrap_or(scene.brdf.shadowing()),
+        );
+        if !pairs.contains(&key) {
+            pairs.push(key);
+        }
+    }
+    let luts = pairs
+        .into_par_iter()
+        .map(|(d, g)| ((d, g), dfg::build(32, 1024, d, g)))
+        .collect();
+    lumo_core::estimate::prefiltered::PrefilteredIbl::new(specular, irradiance, luts, env.rotation_deg(), env.intensity)
+}

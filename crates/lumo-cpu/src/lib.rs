@@ -7,6 +7,7 @@
 //! position — the Halton (3, 5) points, Cranley-Patterson rotated per pixel.
 
 use lumo_core::environment::Environment;
+use lumo_core::estimate::prefiltered::{self, PrefilteredIbl};
 use lumo_core::estimate::{coat_mirror, mc, punctual, reference, Mode, ShadingFrame};
 use lumo_core::glam::{Vec2, Vec3};
 use lumo_core::image::Image;
@@ -64,8 +65,27 @@ fn subpixel(k: u32, rot: Vec2) -> Vec2 {
 }
 
 /// Renders `scene` lit by `env`. `progress` is called with the number of
-/// finished pixels after each tile (from worker threads).
+/// finished pixels after each tile (from worker threads). The `prefiltered`
+/// mode bakes its data first ([`bake::bake_ibl`]); to reuse a bake, call
+/// [`render_with`].
 pub fn render(scene: &Scene, env: &Environment, settings: &RenderSettings, progress: &(dyn Fn(usize) + Sync)) -> Image {
+    if settings.mode == Mode::Prefiltered {
+        let ibl = bake::bake_ibl(scene, env, &|_| {});
+        render_with(scene, env, Some(&ibl), settings, progress)
+    } else {
+        render_with(scene, env, None, settings, progress)
+    }
+}
+
+/// [`render`] with precomputed IBL for the `prefiltered` mode (required
+/// there; a missing bake renders that mode black but for the lights).
+pub fn render_with(
+    scene: &Scene,
+    env: &Environment,
+    ibl: Option<&PrefilteredIbl>,
+    settings: &RenderSettings,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Image {
     let (w, h) = (scene.width, scene.height);
     let tiles_x = w.div_ceil(TILE);
     let tiles_y = h.div_ceil(TILE);
@@ -90,7 +110,7 @@ pub fn render(scene: &Scene, env: &Environment, settings: &RenderSettings, progr
                     let px = if scene.lens.is_some()
                         || cull::region_may_hit(scene, &rays, (x, y, x + 1, y + 1), &candidates)
                     {
-                        render_pixel(scene, env, settings, &rays, &candidates, x, y)
+                        render_pixel(scene, env, ibl, settings, &rays, &candidates, x, y)
                     } else {
                         background_pixel(env, &rays, settings.seed, bg_samples, x, y)
                     };
@@ -122,7 +142,7 @@ pub fn render(scene: &Scene, env: &Environment, settings: &RenderSettings, progr
 pub fn background_samples(scene: &Scene, env: &Environment, settings: &RenderSettings) -> u32 {
     let full = match settings.mode {
         Mode::Mc => settings.mc.diffuse_samples.max(settings.mc.specular_samples),
-        Mode::Reference => settings.reference_spp,
+        Mode::Reference | Mode::Prefiltered => settings.reference_spp,
     }
     .max(1);
     let pixel_angle = 2.0 * (scene.camera.vfov_deg.to_radians() * 0.5).tan() / scene.height as f32;
@@ -152,9 +172,11 @@ pub fn background_pixel(
 
 /// One pixel's value: the mean over its sub-pixel samples. `candidates`:
 /// the spheres its rays may hit ([`cull::tile_candidates`]).
+#[allow(clippy::too_many_arguments)]
 pub fn render_pixel(
     scene: &Scene,
     env: &Environment,
+    ibl: Option<&PrefilteredIbl>,
     settings: &RenderSettings,
     rays: &lumo_core::camera::CameraRays,
     candidates: &[usize],
@@ -211,6 +233,24 @@ pub fn render_pixel(
                 }
             }
             acc / k_total as f32
+        }
+        Mode::Prefiltered => {
+            // No sampling in the shading: `reference_spp` sub-pixel positions
+            // box-filter the pixel.
+            let n = settings.reference_spp.max(1);
+            let mut acc = Vec3::ZERO;
+            for k in 0..n {
+                match surface(k) {
+                    Err(bg) => acc += bg,
+                    Ok((sp, sf, pos)) => {
+                        if let Some(ibl) = ibl {
+                            acc += prefiltered::shade(ibl, &sp, &sf);
+                        }
+                        acc += punctual(&scene.lights, &sp, &sf, pos);
+                    }
+                }
+            }
+            acc / n as f32
         }
         Mode::Reference => {
             // Randomised quasi-Monte Carlo, multi-sample MIS: even samples

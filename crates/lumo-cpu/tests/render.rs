@@ -616,7 +616,7 @@ fn background_pixel_is_box_filtered_environment() {
                 // The render path for pixels that may hit a sphere (all samples
                 // missing): same box filter, with reference_spp samples.
                 let rays = scene.camera.rays(3, 3);
-                let px = render_pixel(&scene, env, &settings(99), &rays, &[], i, j).as_dvec3();
+                let px = render_pixel(&scene, env, None, &settings(99), &rays, &[], i, j).as_dvec3();
                 let centre = env
                     .radiance(ray(&scene, i as f64 + 0.5, j as f64 + 0.5).1.as_vec3())
                     .as_dvec3();

@@ -55,6 +55,9 @@ pub enum GpuError {
     NoAdapter,
     /// The adapter refused the device request.
     RequestDevice(String),
+    /// A render could not be done as asked (an unsupported scene feature, a
+    /// pipeline or read-back failure).
+    Render(String),
 }
 
 impl fmt::Display for GpuError {
@@ -68,6 +71,7 @@ impl fmt::Display for GpuError {
                 "no graphics adapter found (no Vulkan, Metal or D3D12 driver; on Linux install mesa-vulkan-drivers)",
             ),
             GpuError::RequestDevice(e) => write!(f, "could not open the graphics device: {e}"),
+            GpuError::Render(e) => write!(f, "GPU render: {e}"),
         }
     }
 }

@@ -16,6 +16,8 @@
 
 pub mod context;
 pub mod environment;
+pub mod mesh;
+pub mod render;
 pub mod shaders;
 pub mod types;
 

@@ -6,6 +6,7 @@ pub mod error;
 pub mod exr;
 pub mod exr_dwa;
 pub mod hdr;
+pub mod ktx2;
 pub mod output;
 pub mod png;
 pub mod scene;

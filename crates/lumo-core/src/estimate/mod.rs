@@ -10,10 +10,12 @@
 //!
 //! - [`mc`]: the lecture's algorithm — separate diffuse and specular sample
 //!   sets, optionally with filtered (mip) lookups.
-//! - [`reference`]: the converged ground truth — one-sample multiple
-//!   importance sampling of the BRDF and the environment (Veach 1997).
+//! - [`reference`]: the converged ground truth — multiple importance
+//!   sampling of the BRDF and the environment (Veach 1997).
+//! - [`prefiltered`]: the split-sum approximation from baked data.
 
 pub mod mc;
+pub mod prefiltered;
 pub mod reference;
 
 use crate::environment::Environment;
@@ -27,6 +29,8 @@ pub enum Mode {
     #[default]
     Mc,
     Reference,
+    /// The split sum from precomputed data (`prefiltered`).
+    Prefiltered,
 }
 
 impl std::str::FromStr for Mode {
@@ -35,7 +39,8 @@ impl std::str::FromStr for Mode {
         match s {
             "mc" => Ok(Mode::Mc),
             "reference" => Ok(Mode::Reference),
-            _ => Err(format!("unknown mode '{s}' (expected mc or reference)")),
+            "prefiltered" => Ok(Mode::Prefiltered),
+            _ => Err(format!("unknown mode '{s}' (expected mc, reference or prefiltered)")),
         }
     }
 }

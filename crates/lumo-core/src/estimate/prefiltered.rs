@@ -1,0 +1,136 @@
+//! The `prefiltered` estimator: the real-time split-sum approximation
+//! (Karis 2013) from precomputed data — no sampling at shading time.
+//!
+//! ```text
+//!   specular ≈ L_pref(r, roughness) · (F0·A + B) · [1 + F0 (1/(A+B) − 1)]
+//!   diffuse  ≈ (1 − metallic)(1 − s·max F_d(n·v)) · C/π · E_SH(n) · D_disney
+//!   coat     = c F_c(n·v) L_pref(r, 0);  base × (1 − c F_c(n·v))
+//! ```
+//!
+//! L_pref is the GGX-prefiltered cube (n = v = r assumption, `bake::prefilter`),
+//! (A, B) the DFG table's scale and bias for this n·v and roughness,
+//! the bracket the optional multiple-scattering energy compensation
+//! (Fdez-Agüera 2019, Filament), E_SH the 9-coefficient irradiance
+//! (`bake::sh`), D_disney the table's Disney diffuse albedo when the model's
+//! diffuse is the renormalised Disney one (1 for Lambert). The Fresnel
+//! weight of the diffuse lobe uses n·v in place of glTF's per-direction v·h
+//! (the split sum has no per-direction term); F0 for the lobes is the
+//! material's mix (1 − metallic)·s·f0 + metallic·base_color.
+
+use super::ShadingFrame;
+use crate::bake::dfg::DfgLut;
+use crate::bake::sh::Sh9;
+use crate::brdf::fresnel::f_schlick;
+use crate::brdf::Diffuse;
+use crate::brdf::{Distribution, Shadowing};
+use crate::environment::cube::CubeMap;
+use crate::material::SurfacePoint;
+use crate::sampling::reflect;
+use glam::Vec3;
+
+/// Precomputed IBL of one environment (environment space; the rotation and
+/// intensity are applied at lookup, as `Environment` does).
+#[derive(Clone, Debug)]
+pub struct PrefilteredIbl {
+    /// Mip m holds perceptual roughness `bake::prefilter::roughness_for_mip(m, M)`.
+    pub specular: CubeMap,
+    pub irradiance: Sh9,
+    /// One DFG table per (distribution, shadowing) pair the scene uses.
+    pub dfg: Vec<((Distribution, Shadowing), DfgLut)>,
+    /// Multiple-scattering energy compensation (off by default, so that the
+    /// mode approximates the single-scattering `reference`).
+    pub multiscatter: bool,
+    pub intensity: f32,
+    cos_rot: f32,
+    sin_rot: f32,
+}
+
+impl PrefilteredIbl {
+    pub fn new(
+        specular: CubeMap,
+        irradiance: Sh9,
+        dfg: Vec<((Distribution, Shadowing), DfgLut)>,
+        rotation_deg: f32,
+        intensity: f32,
+    ) -> Self {
+        let r = rotation_deg.to_radians();
+        PrefilteredIbl {
+            specular,
+            irradiance,
+            dfg,
+            multiscatter: false,
+            intensity,
+            cos_rot: r.cos(),
+            sin_rot: r.sin(),
+        }
+    }
+
+    /// World → environment direction (R_y(−rotation), as `Environment::to_env`).
+    #[inline]
+    fn to_env(&self, d: Vec3) -> Vec3 {
+        Vec3::new(
+            self.cos_rot * d.x - self.sin_rot * d.z,
+            d.y,
+            self.sin_rot * d.x + self.cos_rot * d.z,
+        )
+    }
+
+    /// Prefiltered radiance towards world direction `d` at perceptual roughness `r`.
+    #[inline]
+    pub fn specular_radiance(&self, d: Vec3, roughness: f32) -> Vec3 {
+        let lod = crate::bake::prefilter::mip_for_roughness(roughness, self.specular.mip_count());
+        self.specular.trilinear(self.to_env(d), lod) * self.intensity
+    }
+
+    /// The DFG table of a surface point's distribution and shadowing.
+    #[inline]
+    pub fn dfg_for(&self, sp: &SurfacePoint) -> Option<&DfgLut> {
+        self.dfg
+            .iter()
+            .find(|(k, _)| *k == (sp.distribution, sp.shadowing))
+            .map(|(_, l)| l)
+    }
+
+    /// Irradiance on a surface of world normal `n`.
+    #[inline]
+    pub fn irradiance(&self, n: Vec3) -> Vec3 {
+        self.irradiance.irradiance(self.to_env(n)).max(Vec3::ZERO) * self.intensity
+    }
+}
+
+/// Reflected radiance towards the viewer by the split sum.
+pub fn shade(ibl: &PrefilteredIbl, sp: &SurfacePoint, sf: &ShadingFrame) -> Vec3 {
+    let n = sf.frame.n;
+    let n_dot_v = sf.v.z.clamp(crate::brdf::MIN_DOT, 1.0);
+    let r = sf.frame.to_world(reflect(sf.v, Vec3::Z));
+    let [a, b, disney] = match ibl.dfg_for(sp) {
+        Some(lut) => lut.lookup(n_dot_v, sp.roughness),
+        None => [1.0, 0.0, 1.0], // no table: Fresnel-free mirror approximation
+    };
+    // The lobe's albedo, weighted as `specular_fresnel`: the dielectric
+    // part scaled by the specular strength s (s = 0: no lobe at all).
+    let e_dielectric = (sp.f0 * a + Vec3::splat(b)) * (sp.specular * (1.0 - sp.metallic));
+    let e_metal = (sp.base_color * a + Vec3::splat(b)) * sp.metallic;
+    let mut e_spec = e_dielectric + e_metal;
+    if ibl.multiscatter && a + b > 0.0 {
+        let f0 = sp.f0 * sp.specular * (1.0 - sp.metallic) + sp.base_color * sp.metallic;
+        e_spec *= Vec3::ONE + f0 * (1.0 / (a + b) - 1.0);
+    }
+    let specular = ibl.specular_radiance(r, sp.roughness) * e_spec;
+    let fd = f_schlick(sp.f0, n_dot_v) * sp.specular;
+    let diffuse_scale = (1.0 - sp.metallic) * (1.0 - fd.max_element());
+    let diffuse_albedo = match sp.diffuse {
+        Diffuse::Lambert => 1.0,
+        Diffuse::DisneyRenormalized => disney,
+    };
+    let e = ibl.irradiance(n);
+    let diffuse = sp.base_color * (diffuse_scale * diffuse_albedo) * e * std::f32::consts::FRAC_1_PI;
+    let t = sp.coat_transmittance(n_dot_v);
+    let white = e * (sp.white * std::f32::consts::FRAC_1_PI);
+    let coat = if sp.clearcoat > 0.0 {
+        ibl.specular_radiance(r, 0.0) * sp.coat_reflectance(n_dot_v)
+    } else {
+        Vec3::ZERO
+    };
+    ((specular + diffuse) * (1.0 - sp.white) + white) * t + coat
+}

@@ -1,0 +1,150 @@
+//! The `prefiltered` mode (split sum from baked data) against the truths it
+//! approximates: white furnaces and the reference estimator.
+
+use lumo_core::brdf::BrdfModel;
+use lumo_core::camera::Camera;
+use lumo_core::environment::builtin::builtin_image;
+use lumo_core::environment::Environment;
+use lumo_core::estimate::Mode;
+use lumo_core::glam::Vec3;
+use lumo_core::material::{Material, Preset};
+use lumo_core::scene::{EnvironmentSpec, Scene, Sphere};
+use lumo_cpu::{bake::bake_ibl, render, render_with, RenderSettings};
+
+fn one_sphere(material: Material, w: usize) -> Scene {
+    Scene {
+        camera: Camera {
+            position: Vec3::new(0.0, 0.0, 4.0),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            vfov_deg: 35.0,
+        },
+        width: w,
+        height: w,
+        environment: EnvironmentSpec::default(),
+        spheres: vec![Sphere {
+            center: Vec3::ZERO,
+            radius: 1.0,
+            material: 0,
+        }],
+        materials: vec![("m".into(), material)],
+        brdf: BrdfModel::CookTorrance,
+        lights: Vec::new(),
+        sensor: None,
+        lens: None,
+    }
+}
+
+/// Pixels well inside the sphere's disc (away from the silhouette).
+fn interior(scene: &Scene) -> Vec<(usize, usize)> {
+    let rays = scene.camera.rays(scene.width, scene.height);
+    let mut out = Vec::new();
+    for y in 0..scene.height {
+        for x in 0..scene.width {
+            let d = rays.direction(x as f32 + 0.5, y as f32 + 0.5);
+            if let Some(h) = scene.intersect(scene.camera.position, d) {
+                if h.normal.dot(-d) > 0.35 {
+                    out.push((x, y));
+                }
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn white_furnace_in_prefiltered_mode() {
+    let env = Environment::from_equirect(builtin_image("white").unwrap(), 0.0, 1.0);
+    let settings = RenderSettings {
+        mode: Mode::Prefiltered,
+        reference_spp: 4,
+        ..RenderSettings::default()
+    };
+    // White Lambert: SH9 of a constant map is exact, E = π, L = 1.
+    let lambert = one_sphere(
+        Material {
+            base_color: Vec3::ONE,
+            specular: 0.0,
+            ..Material::default()
+        },
+        32,
+    );
+    let img = render(&lambert, &env, &settings, &|_| {});
+    for (x, y) in interior(&lambert) {
+        assert!(
+            (img.get(x, y) - Vec3::ONE).abs().max_element() < 2e-3,
+            "lambert {}",
+            img.get(x, y)
+        );
+    }
+    // A rough white metal (F0 = 1) with multiple-scattering compensation
+    // reflects all of the light (Fdez-Agüera 2019): within the DFG table's
+    // bilinear error, 1 %.
+    let metal = one_sphere(
+        Material {
+            base_color: Vec3::ONE,
+            metallic: 1.0,
+            roughness: 0.8,
+            ..Material::default()
+        },
+        32,
+    );
+    let mut ibl = bake_ibl(&metal, &env, &|_| {});
+    ibl.multiscatter = true;
+    let img = render_with(&metal, &env, Some(&ibl), &settings, &|_| {});
+    for (x, y) in interior(&metal) {
+        assert!(
+            (img.get(x, y) - Vec3::ONE).abs().max_element() < 0.01,
+            "metal {}",
+            img.get(x, y)
+        );
+    }
+}
+
+#[test]
+fn prefiltered_approximates_the_reference_on_a_smooth_map() {
+    // The split sum's errors (n = v = r, the Fresnel of the diffuse at n·v)
+    // are smallest on smooth lighting; on `axes` (L = ½ + ½d) the mean
+    // relative error over a sphere's interior is a few percent. Measured
+    // 0.9 % (silver 0.15), 1.5 % (red plastic 0.3), 3.9 % (gold 0.5, where
+    // n = v = r is worst); bound 6 %, the reference at 512 spp adding ~0.5 %.
+    let env = Environment::from_equirect(builtin_image("axes").unwrap(), 0.0, 1.0);
+    for (preset, r) in [(Preset::Gold, 0.5), (Preset::RedPlastic, 0.3), (Preset::Silver, 0.15)] {
+        let scene = one_sphere(preset.material(r), 48);
+        let pre = render(
+            &scene,
+            &env,
+            &RenderSettings {
+                mode: Mode::Prefiltered,
+                reference_spp: 4,
+                ..Default::default()
+            },
+            &|_| {},
+        );
+        let refr = render(
+            &scene,
+            &env,
+            &RenderSettings {
+                mode: Mode::Reference,
+                reference_spp: 512,
+                ..Default::default()
+            },
+            &|_| {},
+        );
+        let px = interior(&scene);
+        let mean_rel = px
+            .iter()
+            .map(|&(x, y)| {
+                let (a, b) = (pre.get(x, y), refr.get(x, y));
+                ((a - b).abs().max_element() / b.max_element().max(1e-3)) as f64
+            })
+            .sum::<f64>()
+            / px.len() as f64;
+        eprintln!(
+            "{} r={r}: prefiltered vs reference mean relative error {:.2} %",
+            preset.name(),
+            100.0 * mean_rel
+        );
+        assert!(mean_rel < 0.06, "{} r={r}: {mean_rel}", preset.name());
+    }
+}

@@ -1,0 +1,217 @@
+// render/mc.wgsl: the headless renderer's passes (lumo_gpu::render), composed
+// after the library (prelude + estimate/mc.wgsl and what it needs +
+// environment/environment.wgsl).
+//
+// - Background: a full-screen triangle; each pixel's camera ray through its
+//   centre (lumo-core's CameraRays::direction), the environment at cube lod 0.
+// - Spheres: instanced unit spheres; per fragment the lecture's mc estimator
+//   (N_d diffuse + N_s specular Hammersley samples, per-pixel
+//   Cranley-Patterson rotations of dims 1 and 2 as lumo-cpu's) plus the
+//   coat's mirror.
+
+struct Globals {
+    view_proj: mat4x4<f32>,
+    cam_pos: vec3<f32>,
+    width: f32,
+    cam_forward: vec3<f32>,
+    height: f32,
+    cam_right: vec3<f32>,
+    tan_half_v: f32,
+    cam_up: vec3<f32>,
+    aspect: f32,
+    cos_rot: f32,
+    sin_rot: f32,
+    intensity: f32,
+    // Solid angle of a level-0 cube texel.
+    omega_p: f32,
+    diffuse_samples: u32,
+    specular_samples: u32,
+    cosine: u32,
+    filtered: u32,
+    seed: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+
+// Rotation dimension ids, as lumo-cpu's.
+const DIM_DIFFUSE: u32 = 1u;
+const DIM_SPECULAR: u32 = 2u;
+
+@group(0) @binding(0) var<uniform> globals: Globals;
+@group(0) @binding(1) var env_cube: texture_cube<f32>;
+@group(0) @binding(2) var env_sampler: sampler;
+@group(0) @binding(3) var<storage, read> materials: array<SurfacePoint>;
+@group(0) @binding(4) var<storage, read> masks: array<MaterialMasks>;
+
+// A material's masks (lumo-core's Mask, procedural kinds only) and the
+// unmasked values they scale; host twin lumo_gpu::render::GpuMaterialMasks.
+struct MaterialMasks {
+    // Perceptual roughness before the roughness mask.
+    roughness: f32,
+    // White-layer opacity where the coat mask is 1.
+    clearcoat_white: f32,
+    roughness_kind: u32,
+    // Stripes/checker count, or the constant.
+    roughness_param: f32,
+    coat_kind: u32,
+    coat_param: f32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+const MASK_NONE: u32 = 0u;
+const MASK_CONSTANT: u32 = 1u;
+const MASK_STRIPES: u32 = 2u;
+const MASK_CHECKER: u32 = 3u;
+const MASK_GRADIENT: u32 = 4u;
+
+// Mask::sample at uv (u wraps, v clamps).
+fn render_mask_sample(kind: u32, param: f32, uv: vec2<f32>) -> f32 {
+    let u = uv.x - floor(uv.x);
+    let v = clamp(uv.y, 0.0, 1.0);
+    switch kind {
+        case MASK_CONSTANT: {
+            return param;
+        }
+        case MASK_STRIPES: {
+            let k = u32(floor(u * param));
+            return select(0.0, 1.0, k % 2u == 0u);
+        }
+        case MASK_CHECKER: {
+            let count = u32(param);
+            let rows = max(count / 2u, 1u);
+            let i = u32(floor(u * f32(count)));
+            let j = min(u32(floor(v * f32(rows))), rows - 1u);
+            return select(0.0, 1.0, (i + j) % 2u == 0u);
+        }
+        case MASK_GRADIENT: {
+            return u;
+        }
+        default: {
+            return 1.0;
+        }
+    }
+}
+
+// Sphere::uv of an object-space unit normal.
+fn render_sphere_uv(n: vec3<f32>) -> vec2<f32> {
+    return vec2<f32>(0.5 + math_atan2_fast(n.x, n.z) / TAU, math_acos_fast(n.y) / PI);
+}
+
+// Material::at: the material's surface point with its masks applied at uv.
+fn render_material_at(index: u32, n: vec3<f32>) -> SurfacePoint {
+    var sp = materials[index];
+    let m = masks[index];
+    let has_rough = m.roughness_kind != MASK_NONE;
+    let has_coat = m.coat_kind != MASK_NONE && sp.clearcoat > 0.0;
+    if has_rough || has_coat {
+        let uv = render_sphere_uv(n);
+        if has_rough {
+            let r = clamp(m.roughness * render_mask_sample(m.roughness_kind, m.roughness_param, uv), 0.0, 1.0);
+            sp.roughness = r;
+            sp.alpha = max(r * r, MIN_ALPHA);
+        }
+        if has_coat {
+            sp.white = clamp(m.clearcoat_white * render_mask_sample(m.coat_kind, m.coat_param, uv), 0.0, 1.0);
+        }
+    }
+    return sp;
+}
+
+// Radiance from world direction d at cube level `lod`, × intensity.
+fn render_env_radiance(d: vec3<f32>, lod: f32) -> vec3<f32> {
+    let e = environment_to_env(d, globals.cos_rot, globals.sin_rot);
+    return textureSampleLevel(env_cube, env_sampler, e, lod).rgb * globals.intensity;
+}
+
+// CameraRays::direction at continuous pixel coordinates p.
+fn render_camera_direction(p: vec2<f32>) -> vec3<f32> {
+    let a = (p.x * (2.0 / globals.width) - 1.0) * (globals.tan_half_v * globals.aspect);
+    let b = (1.0 - p.y * (2.0 / globals.height)) * globals.tan_half_v;
+    return normalize(globals.cam_forward + globals.cam_right * a + globals.cam_up * b);
+}
+
+struct BackgroundOut {
+    @builtin(position) clip: vec4<f32>,
+}
+
+@vertex
+fn background_vs(@builtin(vertex_index) i: u32) -> BackgroundOut {
+    // One triangle covering the viewport: (-1,-1), (3,-1), (-1,3).
+    let x = f32((i << 1u) & 2u) * 2.0 - 1.0;
+    let y = f32(i & 2u) * 2.0 - 1.0;
+    return BackgroundOut(vec4<f32>(x, y, 1.0, 1.0));
+}
+
+@fragment
+fn background_fs(in: BackgroundOut) -> @location(0) vec4<f32> {
+    // Fragment coordinates are pixel centres (x + ½, y + ½), y down.
+    let d = render_camera_direction(in.clip.xy);
+    return vec4<f32>(render_env_radiance(d, 0.0), 1.0);
+}
+
+struct SphereOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) uv: vec2<f32>,
+    @location(3) @interpolate(flat) material: u32,
+}
+
+@vertex
+fn sphere_vs(
+    @location(0) position: vec3<f32>,
+    @location(1) uv: vec2<f32>,
+    @location(2) center_radius: vec4<f32>,
+    @location(3) material: u32,
+) -> SphereOut {
+    let world = center_radius.xyz + position * center_radius.w;
+    return SphereOut(globals.view_proj * vec4<f32>(world, 1.0), world, position, uv, material);
+}
+
+// The mc estimate at one surface point (lumo-core's estimate::mc::shade).
+fn render_mc_shade(sp: SurfacePoint, sf: ShadingFrame, px: vec2<u32>) -> vec3<f32> {
+    let nd = globals.diffuse_samples;
+    let ns = globals.specular_samples;
+    let cosine = globals.cosine != 0u;
+    let filtered = globals.filtered != 0u;
+    let rot_d = sampling_pixel_rotation(globals.seed, px.x, px.y, DIM_DIFFUSE);
+    let rot_s = sampling_pixel_rotation(globals.seed, px.x, px.y, DIM_SPECULAR);
+    var diffuse = vec3<f32>(0.0);
+    for (var i = 0u; i < nd; i++) {
+        let u = sampling_cranley_patterson(sampling_hammersley(i, nd), rot_d);
+        let s = mc_diffuse_sample(sp, sf.v, u, cosine);
+        if s.valid {
+            var lod = 0.0;
+            if filtered {
+                lod = environment_filtered_lod(s.lod_pdf, nd, globals.omega_p);
+            }
+            diffuse += mc_contribution(s, render_env_radiance(sampling_frame_to_world(sf.frame, s.l), lod));
+        }
+    }
+    var specular = vec3<f32>(0.0);
+    for (var i = 0u; i < ns; i++) {
+        let u = sampling_cranley_patterson(sampling_hammersley(i, ns), rot_s);
+        let s = mc_specular_sample(sp, sf.v, u);
+        if s.valid {
+            var lod = 0.0;
+            if filtered {
+                lod = environment_filtered_lod(s.lod_pdf, ns, globals.omega_p);
+            }
+            specular += mc_contribution(s, render_env_radiance(sampling_frame_to_world(sf.frame, s.l), lod));
+        }
+    }
+    let coat = estimate_coat_mirror(sp, sf, render_env_radiance(estimate_coat_mirror_dir(sf), 0.0));
+    return diffuse / f32(max(nd, 1u)) + specular / f32(max(ns, 1u)) + coat;
+}
+
+@fragment
+fn sphere_fs(in: SphereOut) -> @location(0) vec4<f32> {
+    let n = normalize(in.normal);
+    let wo = normalize(globals.cam_pos - in.world);
+    let sf = estimate_shading_frame(n, wo);
+    let sp = render_material_at(in.material, n);
+    let px = vec2<u32>(in.clip.xy);
+    return vec4<f32>(render_mc_shade(sp, sf, px), 1.0);
+}
