@@ -1,6 +1,7 @@
 //! `lumo`: the command-line tool. It only wires lumo-core, lumo-io and
 //! lumo-cpu together; every formula lives in lumo-core.
 
+mod bake;
 mod bench;
 mod compare;
 mod env;
@@ -57,6 +58,8 @@ enum Command {
     Furnace(furnace::FurnaceArgs),
     /// Statistics of an environment map.
     Info(info::InfoArgs),
+    /// Bake precomputed IBL: prefiltered GGX cube (KTX2), SH irradiance (JSON), DFG table (EXR).
+    Bake(bake::BakeArgs),
     /// Benchmark the CPU renderer.
     Bench(bench::BenchArgs),
     /// Error metrics of a linear image against a reference (relative RMSE, bias, ...).
@@ -93,6 +96,7 @@ fn main() -> ExitCode {
         Command::Render(a) => render::run(a),
         Command::Furnace(a) => furnace::run(a),
         Command::Info(a) => info::run(a),
+        Command::Bake(a) => bake::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Compare(a) => compare::run(a),
     };

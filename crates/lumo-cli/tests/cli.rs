@@ -563,3 +563,42 @@ fn prefiltered_mode_renders() {
         assert!(img.pixels.iter().all(|p| p.is_finite() && p.min_element() >= 0.0));
     }
 }
+
+#[test]
+fn bake_writes_ktx2_sh_and_lut() {
+    let d = scratch("bake");
+    let o = lumo(
+        &d,
+        &["bake", "white", "-o", "w.ktx2", "--size", "16", "--lut-size", "8", "-q"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (cube, meta) = lumo_io::ktx2::read_ktx2_cube(&d.join("w.ktx2")).unwrap();
+    assert_eq!((cube.size(), cube.mip_count()), (16, 5));
+    // A white furnace stays white at every roughness (half-float precision).
+    for level in &cube.levels {
+        for face in &level.faces {
+            assert!(face
+                .iter()
+                .all(|t| (t.max_element() - 1.0).abs() < 2e-3 && (t.min_element() - 1.0).abs() < 2e-3));
+        }
+    }
+    assert!(
+        meta.iter()
+            .any(|(k, v)| k == "lumo.roughnessMapping" && v.contains("m/4")),
+        "{meta:?}"
+    );
+    let json = std::fs::read_to_string(d.join("w.sh.json")).unwrap();
+    // L00 of a constant 1 is 0.282095 · 4π = 3.5449.
+    assert!(json.contains("[3.54"), "{json}");
+    let lut = lumo_io::exr::read_exr(&d.join("w.dfg.exr")).unwrap();
+    assert_eq!((lut.width, lut.height), (8, 8));
+    for f in ["w.ktx2", "w.sh.json", "w.dfg.exr"] {
+        std::fs::remove_file(d.join(f)).unwrap();
+    }
+    let o = lumo(&d, &["bake", "white", "-o", "w.png"]);
+    assert_fails(&o, &["w.png", ".ktx2"], &d);
+    let o = lumo(&d, &["bake", "white", "-o", "w.ktx2", "--format", "bc6h"]);
+    assert_fails(&o, &["bc6h"], &d);
+    let o = lumo(&d, &["bake", "white", "-o", "w.ktx2", "--size", "100"]);
+    assert_fails(&o, &["--size 100"], &d);
+}

@@ -1,0 +1,188 @@
+//! `lumo bake ENV -o NAME.ktx2`: precomputed IBL for real-time renderers —
+//! the GGX-prefiltered cube with all mips (KTX2), SH9 irradiance (JSON) and
+//! the split-sum DFG table (EXR).
+
+use clap::Args;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use lumo_core::bake::prefilter::{default_samples, roughness_for_mip};
+use lumo_core::bake::{dfg, sh};
+use lumo_core::brdf::BrdfModel;
+use lumo_core::environment::cube::CubeMap;
+use lumo_core::environment::Environment;
+use lumo_core::glam::Vec3;
+use lumo_core::image::Image;
+use lumo_io::ktx2::Ktx2Format;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Args, Debug)]
+pub struct BakeArgs {
+    /// Environment: an .hdr/.exr equirect or a built-in (sky, white, axes).
+    pub env: String,
+    /// Output cube map (.ktx2); NAME.sh.json and NAME.dfg.exr are written beside it.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Cube face size of mip 0 (a power of two).
+    #[arg(long, default_value_t = 256)]
+    pub size: usize,
+    /// Largest sample count per mip (default: 64 at mip 1, 4× per level, up to 2048).
+    #[arg(long)]
+    pub samples: Option<u32>,
+    /// rgba16f, b10g11r11 or rgb9e5.
+    #[arg(long, default_value = "rgba16f")]
+    pub format: String,
+    /// BRDF model of the DFG table.
+    #[arg(long, default_value = "frostbite")]
+    pub brdf: BrdfModel,
+    /// DFG table size.
+    #[arg(long, default_value_t = 64)]
+    pub lut_size: usize,
+    /// Also write every face of every mip as NAME.mM.fF.exr for inspection.
+    #[arg(long)]
+    pub faces: bool,
+    #[arg(long)]
+    pub threads: Option<usize>,
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+fn sibling(out: &Path, suffix: &str) -> PathBuf {
+    let stem = out.file_stem().and_then(|s| s.to_str()).unwrap_or("ibl");
+    out.with_file_name(format!("{stem}{suffix}"))
+}
+
+pub fn run(args: BakeArgs) -> Result<(), String> {
+    let format = match args.format.as_str() {
+        "rgba16f" => Ktx2Format::Rgba16Float,
+        "b10g11r11" => Ktx2Format::B10G11R11Ufloat,
+        "rgb9e5" => Ktx2Format::E5B9G9R9Ufloat,
+        f => {
+            return Err(format!(
+                "unknown --format '{f}' (expected rgba16f, b10g11r11 or rgb9e5)"
+            ))
+        }
+    };
+    if args.output.extension().and_then(|e| e.to_str()) != Some("ktx2") {
+        return Err(format!("{}: the output must be a .ktx2 file", args.output.display()));
+    }
+    if let Some(parent) = args.output.parent().filter(|p| !p.as_os_str().is_empty()) {
+        if !parent.is_dir() {
+            return Err(format!("{}: output folder does not exist", parent.display()));
+        }
+    }
+    if !args.size.is_power_of_two() || !(4..=4096).contains(&args.size) {
+        return Err(format!("--size {} must be a power of two in 4..4096", args.size));
+    }
+    if !(4..=1024).contains(&args.lut_size) {
+        return Err(format!("--lut-size {} outside 4..1024", args.lut_size));
+    }
+    if args.samples == Some(0) {
+        return Err("--samples must be at least 1".into());
+    }
+    let source = crate::env::parse_env_arg(&args.env)?;
+    let img = crate::env::load_image(&source)?;
+    let pool = crate::render::build_pool(args.threads)?;
+    let start = Instant::now();
+    // Resample to the requested size (a source cube at least as fine as the
+    // output keeps the mirror mip sharp), then bake.
+    let eq = lumo_core::environment::equirect::Equirect::new(img.clone());
+    let src_size = args.size.max(lumo_core::environment::cube_size_for(img.width));
+    let env = Environment::from_equirect(img, 0.0, 1.0);
+    let src_cube = if src_size == env.cube.size() {
+        env.cube.clone()
+    } else {
+        CubeMap::from_equirect(&eq, src_size)
+    };
+    let mips = args.size.trailing_zeros() as usize + 1;
+    let total: u64 = (0..mips).map(|m| 6 * ((args.size >> m).max(1) as u64).pow(2)).sum();
+    let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} baking [{bar:40}] {percent}% {elapsed} (eta {eta})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    if !args.quiet {
+        bar.set_draw_target(ProgressDrawTarget::stderr());
+    }
+    let cap = args.samples;
+    let specular = pool.install(|| {
+        lumo_cpu::bake::prefilter_cube(
+            &src_cube,
+            args.size,
+            mips,
+            &|m| {
+                let n = default_samples(m, mips);
+                cap.map_or(n, |c| n.min(c).max(1))
+            },
+            &|n| bar.inc(n as u64),
+        )
+    });
+    bar.finish_and_clear();
+    let t_prefilter = start.elapsed().as_secs_f64();
+    let irradiance = sh::project_equirect(&eq);
+    let lut = pool.install(|| dfg::build(args.lut_size, 1024, args.brdf.distribution(), args.brdf.shadowing()));
+    let secs = start.elapsed().as_secs_f64();
+
+    let mapping = format!(
+        "mip m of {mips} holds perceptual roughness m/{} (alpha = roughness^2)",
+        mips - 1
+    );
+    let meta = [
+        ("lumo.roughnessMapping", mapping.as_str()),
+        (
+            "lumo.filter",
+            "GGX, n = v = r, N.L weighted, filtered importance sampling (Krivanek & Colbert 2008)",
+        ),
+    ];
+    lumo_io::ktx2::write_ktx2_cube(&args.output, &specular, format, &meta).map_err(|e| e.to_string())?;
+    let json = sh_json(&irradiance, &mapping, mips);
+    let sh_path = sibling(&args.output, ".sh.json");
+    lumo_io::output::write_atomic(&sh_path, json.as_bytes()).map_err(|e| e.to_string())?;
+    let lut_img = Image::from_pixels(
+        lut.size,
+        lut.size,
+        lut.data.iter().map(|t| Vec3::new(t[0], t[1], t[2])).collect(),
+    )
+    .ok_or("DFG table size mismatch")?;
+    let lut_path = sibling(&args.output, ".dfg.exr");
+    lumo_io::exr::write_exr(&lut_path, &lut_img).map_err(|e| e.to_string())?;
+    if args.faces {
+        for (m, level) in specular.levels.iter().enumerate() {
+            for (f, face) in level.faces.iter().enumerate() {
+                let img = Image::from_pixels(level.size, level.size, face.clone()).ok_or("face size mismatch")?;
+                lumo_io::exr::write_exr(&sibling(&args.output, &format!(".m{m}.f{f}.exr")), &img)
+                    .map_err(|e| e.to_string())?;
+            }
+        }
+    }
+    if !args.quiet {
+        eprintln!(
+            "lumo: baked {} ({}², {mips} mips, {}) + {} + {} in {secs:.2} s (prefilter {t_prefilter:.2} s); roughness of mip m = m/{}",
+            args.output.display(),
+            args.size,
+            args.format,
+            sh_path.display(),
+            lut_path.display(),
+            mips - 1
+        );
+    }
+    Ok(())
+}
+
+/// The SH coefficients as JSON: radiance coefficients in the
+/// Ramamoorthi-Hanrahan order and their irradiance/π form (cmgen's).
+fn sh_json(sh: &sh::Sh9, mapping: &str, mips: usize) -> String {
+    let fmt = |c: &[Vec3; 9]| {
+        c.iter()
+            .map(|v| format!("[{:.9e}, {:.9e}, {:.9e}]", v.x, v.y, v.z))
+            .collect::<Vec<_>>()
+            .join(",\n    ")
+    };
+    let over_pi = sh.irradiance_over_pi();
+    format!(
+        "{{\n  \"order\": \"Y00, Y1-1, Y10, Y11, Y2-2, Y2-1, Y20, Y21, Y22 (x, y, z = lumo's axes, +Y up)\",\n  \"radiance\": [\n    {}\n  ],\n  \"irradiance_over_pi\": [\n    {}\n  ],\n  \"roughness_mapping\": \"{mapping}\",\n  \"mip_roughness\": [{}]\n}}\n",
+        fmt(&sh.coeffs),
+        fmt(&over_pi.coeffs),
+        (0..mips).map(|m| format!("{}", roughness_for_mip(m, mips))).collect::<Vec<_>>().join(", ")
+    )
+}
