@@ -82,6 +82,18 @@ pub struct RenderArgs {
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
+    /// cpu (lumo's CPU renderer), gpu (wgpu: a hardware GPU, else a software
+    /// adapter such as Mesa's lavapipe) or auto (gpu if any adapter, else cpu).
+    #[arg(long, default_value = "cpu")]
+    pub device: Device,
+}
+
+/// Which renderer draws the image.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Device {
+    Cpu,
+    Gpu,
+    Auto,
 }
 
 /// Output kinds by extension.
@@ -239,6 +251,12 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     scene.height = args.height.unwrap_or(scene.height);
     lumo_io::scene::check_image_size(scene.width, scene.height)?;
     let settings = settings_from(&args)?;
+    if args.device == Device::Gpu && settings.mode != Mode::Mc {
+        return Err(format!(
+            "--device gpu renders the mc mode so far, not {:?} (use --device cpu)",
+            settings.mode
+        ));
+    }
     let env = crate::env::load(&scene.environment)?;
 
     let pool = build_pool(args.threads)?;
@@ -269,7 +287,10 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         }
         ibl
     });
-    let img = pool.install(|| lumo_cpu::render_with(&scene, &env, ibl.as_ref(), &settings, &progress));
+    let img = match gpu_render(args.device, &scene, &env, &settings, args.quiet)? {
+        Some(img) => img,
+        None => pool.install(|| lumo_cpu::render_with(&scene, &env, ibl.as_ref(), &settings, &progress)),
+    };
     bar.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
     write_image(&output, &img, &exposure, args.tonemap)?;
@@ -294,6 +315,66 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         );
     }
     Ok(())
+}
+
+/// Render on the GPU when `device` asks for it (or `auto` finds an adapter):
+/// `Ok(None)` means "use the CPU renderer".
+#[cfg(feature = "gpu")]
+fn gpu_render(
+    device: Device,
+    scene: &Scene,
+    env: &lumo_core::environment::Environment,
+    settings: &RenderSettings,
+    quiet: bool,
+) -> Result<Option<Image>, String> {
+    use lumo_gpu::{DevicePreference, GpuContext};
+    if device == Device::Cpu || (device == Device::Auto && settings.mode != Mode::Mc) {
+        return Ok(None);
+    }
+    let ctx = match GpuContext::new(DevicePreference::Auto) {
+        Ok(c) => c,
+        Err(e) if device == Device::Gpu => return Err(format!("--device gpu: {e}")),
+        Err(e) => {
+            if !quiet {
+                eprintln!("lumo: no GPU adapter ({e}); rendering on the CPU");
+            }
+            return Ok(None);
+        }
+    };
+    if !quiet {
+        eprintln!("lumo: rendering on {}", ctx.describe());
+    }
+    let genv = lumo_gpu::environment::GpuEnvironment::upload(&ctx, env);
+    match lumo_gpu::render::render_mc(&ctx, scene, &genv, &settings.mc, settings.seed) {
+        Ok(img) => Ok(Some(img)),
+        Err(e) if device == Device::Gpu => Err(format!("--device gpu: {e}")),
+        Err(e) => {
+            if !quiet {
+                eprintln!("lumo: {e}; rendering on the CPU");
+            }
+            Ok(None)
+        }
+    }
+}
+
+#[cfg(not(feature = "gpu"))]
+fn gpu_render(
+    device: Device,
+    _scene: &Scene,
+    _env: &lumo_core::environment::Environment,
+    _settings: &RenderSettings,
+    quiet: bool,
+) -> Result<Option<Image>, String> {
+    match device {
+        Device::Cpu => Ok(None),
+        Device::Gpu => Err("--device gpu: this lumo was built without the `gpu` feature".into()),
+        Device::Auto => {
+            if !quiet {
+                eprintln!("lumo: built without the `gpu` feature; rendering on the CPU");
+            }
+            Ok(None)
+        }
+    }
 }
 
 pub fn build_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, String> {

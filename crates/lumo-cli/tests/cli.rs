@@ -602,3 +602,26 @@ fn bake_writes_ktx2_sh_and_lut() {
     let o = lumo(&d, &["bake", "white", "-o", "w.ktx2", "--size", "100"]);
     assert_fails(&o, &["--size 100"], &d);
 }
+
+#[test]
+fn gpu_device_renders_on_the_software_adapter() {
+    // CI has Mesa's lavapipe: `--device gpu` takes it when no hardware GPU exists.
+    let d = scratch("gpu");
+    let o = lumo(
+        &d,
+        &[
+            "render", "--device", "gpu", "--env", "white", "--width", "16", "--height", "16", "--spp", "4", "--cosine",
+            "-o", "g.exr",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("rendering on"), "says which device: {}", stderr(&o));
+    // The default scene's spheres are plastics and metals: all finite, positive.
+    let img = lumo_io::exr::read_exr(&d.join("g.exr")).unwrap();
+    assert!(img.pixels.iter().all(|p| p.is_finite() && p.min_element() >= 0.0));
+    std::fs::remove_file(d.join("g.exr")).unwrap();
+    let o = lumo(&d, &["render", "--device", "gpu", "--mode", "reference", "-o", "x.png"]);
+    assert_fails(&o, &["--device gpu", "Reference"], &d);
+    let o = lumo(&d, &["render", "--device", "tpu", "-o", "x.png"]);
+    assert_fails(&o, &["tpu"], &d);
+}
