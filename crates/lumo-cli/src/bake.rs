@@ -8,7 +8,6 @@ use lumo_core::bake::prefilter::{default_samples, roughness_for_mip};
 use lumo_core::bake::{dfg, sh};
 use lumo_core::brdf::BrdfModel;
 use lumo_core::environment::cube::CubeMap;
-use lumo_core::environment::Environment;
 use lumo_core::glam::Vec3;
 use lumo_core::image::Image;
 use lumo_io::ktx2::Ktx2Format;
@@ -85,14 +84,9 @@ pub fn run(args: BakeArgs) -> Result<(), String> {
     let start = Instant::now();
     // Resample to the requested size (a source cube at least as fine as the
     // output keeps the mirror mip sharp), then bake.
-    let eq = lumo_core::environment::equirect::Equirect::new(img.clone());
     let src_size = args.size.max(lumo_core::environment::cube_size_for(img.width));
-    let env = Environment::from_equirect(img, 0.0, 1.0);
-    let src_cube = if src_size == env.cube.size() {
-        env.cube.clone()
-    } else {
-        CubeMap::from_equirect(&eq, src_size)
-    };
+    let eq = lumo_core::environment::equirect::Equirect::new(img);
+    let src_cube = CubeMap::from_equirect(&eq, src_size);
     let mips = args.size.trailing_zeros() as usize + 1;
     let total: u64 = (0..mips).map(|m| 6 * ((args.size >> m).max(1) as u64).pow(2)).sum();
     let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());

@@ -27,39 +27,11 @@ pub struct GpuEnvironment {
 /// Largest finite f16.
 const HALF_MAX: f32 = 65504.0;
 
-/// f32 → IEEE binary16 bits, round to nearest even, saturating at ±65504
-/// (no infinities in the environment), flushing values below 2⁻²⁴ to 0.
+/// f32 → IEEE binary16 bits (the `half` crate, round to nearest even),
+/// saturating at ±65504 (no infinities in the environment), NaN → 0.
 pub fn f32_to_f16_bits(x: f32) -> u16 {
     let x = if x.is_nan() { 0.0 } else { x.clamp(-HALF_MAX, HALF_MAX) };
-    let bits = x.to_bits();
-    let sign = ((bits >> 16) & 0x8000) as u16;
-    let exp = ((bits >> 23) & 0xff) as i32;
-    let mant = bits & 0x007f_ffff;
-    let e = exp - 127 + 15;
-    if e >= 31 {
-        return sign | 0x7bff;
-    }
-    if e <= 0 {
-        // Subnormal half: value = mant' · 2⁻²⁴.
-        if e < -10 {
-            return sign;
-        }
-        let m = mant | 0x0080_0000;
-        let shift = (14 - e) as u32;
-        let half = 1u32 << (shift - 1);
-        let rounded = (m + half - 1 + ((m >> shift) & 1)) >> shift;
-        return sign | rounded as u16;
-    }
-    let mut h = ((e as u32) << 10) | (mant >> 13);
-    // Round to nearest even on the 13 dropped bits.
-    let rest = mant & 0x1fff;
-    if rest > 0x1000 || (rest == 0x1000 && (h & 1) == 1) {
-        h += 1;
-    }
-    if h >= 0x7c00 {
-        return sign | 0x7bff;
-    }
-    sign | h as u16
+    half::f16::from_f32(x).to_bits()
 }
 
 impl GpuEnvironment {

@@ -21,6 +21,37 @@ use equirect::Equirect;
 use glam::{Vec2, Vec3};
 use importance::EnvSampler;
 
+/// A rotation about +Y by an angle in degrees, right-handed (counter-
+/// clockwise seen from above): the one place the environment rotation is
+/// written, shared by every view of an environment.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct YRotation {
+    cos: f32,
+    sin: f32,
+}
+
+impl YRotation {
+    pub fn from_degrees(deg: f32) -> Self {
+        let r = deg.to_radians();
+        YRotation {
+            cos: r.cos(),
+            sin: r.sin(),
+        }
+    }
+
+    /// World direction → environment direction: R_y(−rotation)·d.
+    #[inline]
+    pub fn to_env(&self, d: Vec3) -> Vec3 {
+        Vec3::new(self.cos * d.x - self.sin * d.z, d.y, self.sin * d.x + self.cos * d.z)
+    }
+
+    /// Environment direction → world direction: R_y(rotation)·d.
+    #[inline]
+    pub fn to_world(&self, d: Vec3) -> Vec3 {
+        Vec3::new(self.cos * d.x + self.sin * d.z, d.y, -self.sin * d.x + self.cos * d.z)
+    }
+}
+
 /// An environment ready for rendering.
 #[derive(Clone, Debug)]
 pub struct Environment {
@@ -29,8 +60,7 @@ pub struct Environment {
     pub sampler: EnvSampler,
     pub intensity: f32,
     rotation_deg: f32,
-    cos_rot: f32,
-    sin_rot: f32,
+    rotation: YRotation,
 }
 
 /// Cube face size matching an equirect's texel density at the equator (W/4),
@@ -45,15 +75,13 @@ impl Environment {
         let equirect = Equirect::new(image);
         let cube = CubeMap::from_equirect(&equirect, cube_size_for(equirect.width()));
         let sampler = EnvSampler::new(&equirect);
-        let r = rotation_deg.to_radians();
         Environment {
             equirect,
             cube,
             sampler,
             intensity,
             rotation_deg,
-            cos_rot: r.cos(),
-            sin_rot: r.sin(),
+            rotation: YRotation::from_degrees(rotation_deg),
         }
     }
 
@@ -64,21 +92,13 @@ impl Environment {
     /// World direction → environment direction: R_y(−rotation)·d.
     #[inline]
     pub fn to_env(&self, d: Vec3) -> Vec3 {
-        Vec3::new(
-            self.cos_rot * d.x - self.sin_rot * d.z,
-            d.y,
-            self.sin_rot * d.x + self.cos_rot * d.z,
-        )
+        self.rotation.to_env(d)
     }
 
     /// Environment direction → world direction: R_y(rotation)·d.
     #[inline]
     pub fn to_world(&self, d: Vec3) -> Vec3 {
-        Vec3::new(
-            self.cos_rot * d.x + self.sin_rot * d.z,
-            d.y,
-            -self.sin_rot * d.x + self.cos_rot * d.z,
-        )
+        self.rotation.to_world(d)
     }
 
     /// Ground-truth radiance arriving from world direction `d` (pointing away

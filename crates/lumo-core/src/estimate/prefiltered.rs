@@ -24,6 +24,7 @@ use crate::brdf::fresnel::f_schlick;
 use crate::brdf::Diffuse;
 use crate::brdf::{Distribution, Shadowing};
 use crate::environment::cube::CubeMap;
+use crate::environment::YRotation;
 use crate::material::SurfacePoint;
 use crate::sampling::reflect;
 use glam::Vec3;
@@ -41,8 +42,7 @@ pub struct PrefilteredIbl {
     /// mode approximates the single-scattering `reference`).
     pub multiscatter: bool,
     pub intensity: f32,
-    cos_rot: f32,
-    sin_rot: f32,
+    rotation: YRotation,
 }
 
 impl PrefilteredIbl {
@@ -53,26 +53,20 @@ impl PrefilteredIbl {
         rotation_deg: f32,
         intensity: f32,
     ) -> Self {
-        let r = rotation_deg.to_radians();
         PrefilteredIbl {
             specular,
             irradiance,
             dfg,
             multiscatter: false,
             intensity,
-            cos_rot: r.cos(),
-            sin_rot: r.sin(),
+            rotation: YRotation::from_degrees(rotation_deg),
         }
     }
 
-    /// World → environment direction (R_y(−rotation), as `Environment::to_env`).
+    /// World → environment direction (as `Environment::to_env`).
     #[inline]
     fn to_env(&self, d: Vec3) -> Vec3 {
-        Vec3::new(
-            self.cos_rot * d.x - self.sin_rot * d.z,
-            d.y,
-            self.sin_rot * d.x + self.cos_rot * d.z,
-        )
+        self.rotation.to_env(d)
     }
 
     /// Prefiltered radiance towards world direction `d` at perceptual roughness `r`.
