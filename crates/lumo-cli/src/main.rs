@@ -8,6 +8,7 @@ mod env;
 mod furnace;
 mod info;
 mod render;
+mod render_gpu;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

@@ -86,6 +86,13 @@ pub struct RenderArgs {
     /// adapter such as Mesa's lavapipe) or auto (gpu if any adapter, else cpu).
     #[arg(long, default_value = "cpu")]
     pub device: Device,
+    /// GPU progressive frames: each frame draws new per-pixel sample rotations
+    /// and a new sub-pixel position, and the image is their running mean.
+    #[arg(long, default_value_t = 1)]
+    pub frames: u32,
+    /// GPU: shade without the depth pre-pass (every rasterised fragment is shaded).
+    #[arg(long)]
+    pub no_prepass: bool,
 }
 
 /// Which renderer draws the image.
@@ -287,7 +294,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         }
         ibl
     });
-    let img = match gpu_render(args.device, &scene, &env, &settings, args.quiet)? {
+    let img = match crate::render_gpu::gpu_render(&args, &scene, &env, &settings)? {
         Some(img) => img,
         None => pool.install(|| lumo_cpu::render_with(&scene, &env, ibl.as_ref(), &settings, &progress)),
     };
@@ -315,66 +322,6 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         );
     }
     Ok(())
-}
-
-/// Render on the GPU when `device` asks for it (or `auto` finds an adapter):
-/// `Ok(None)` means "use the CPU renderer".
-#[cfg(feature = "gpu")]
-fn gpu_render(
-    device: Device,
-    scene: &Scene,
-    env: &lumo_core::environment::Environment,
-    settings: &RenderSettings,
-    quiet: bool,
-) -> Result<Option<Image>, String> {
-    use lumo_gpu::{DevicePreference, GpuContext};
-    if device == Device::Cpu || (device == Device::Auto && settings.mode != Mode::Mc) {
-        return Ok(None);
-    }
-    let ctx = match GpuContext::new(DevicePreference::Auto) {
-        Ok(c) => c,
-        Err(e) if device == Device::Gpu => return Err(format!("--device gpu: {e}")),
-        Err(e) => {
-            if !quiet {
-                eprintln!("lumo: no GPU adapter ({e}); rendering on the CPU");
-            }
-            return Ok(None);
-        }
-    };
-    if !quiet {
-        eprintln!("lumo: rendering on {}", ctx.describe());
-    }
-    let genv = lumo_gpu::environment::GpuEnvironment::upload(&ctx, env);
-    match lumo_gpu::render::render_mc(&ctx, scene, &genv, &settings.mc, settings.seed) {
-        Ok(img) => Ok(Some(img)),
-        Err(e) if device == Device::Gpu => Err(format!("--device gpu: {e}")),
-        Err(e) => {
-            if !quiet {
-                eprintln!("lumo: {e}; rendering on the CPU");
-            }
-            Ok(None)
-        }
-    }
-}
-
-#[cfg(not(feature = "gpu"))]
-fn gpu_render(
-    device: Device,
-    _scene: &Scene,
-    _env: &lumo_core::environment::Environment,
-    _settings: &RenderSettings,
-    quiet: bool,
-) -> Result<Option<Image>, String> {
-    match device {
-        Device::Cpu => Ok(None),
-        Device::Gpu => Err("--device gpu: this lumo was built without the `gpu` feature".into()),
-        Device::Auto => {
-            if !quiet {
-                eprintln!("lumo: built without the `gpu` feature; rendering on the CPU");
-            }
-            Ok(None)
-        }
-    }
 }
 
 pub fn build_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, String> {
