@@ -58,6 +58,9 @@ pub enum GpuError {
     /// A render could not be done as asked (an unsupported scene feature, a
     /// pipeline or read-back failure).
     Render(String),
+    /// A window surface could not be created, configured or drawn to, or no
+    /// adapter of the kind asked for can present to it.
+    Surface(String),
 }
 
 impl fmt::Display for GpuError {
@@ -72,6 +75,7 @@ impl fmt::Display for GpuError {
             ),
             GpuError::RequestDevice(e) => write!(f, "could not open the graphics device: {e}"),
             GpuError::Render(e) => write!(f, "GPU render: {e}"),
+            GpuError::Surface(e) => write!(f, "window surface: {e}"),
         }
     }
 }
@@ -159,16 +163,54 @@ pub struct GpuContext {
 }
 
 impl GpuContext {
-    /// Open the adapter `pref` asks for. Backends are Vulkan, Metal and
-    /// D3D12 (`WGPU_BACKEND` overrides).
-    pub fn new(pref: DevicePreference) -> Result<GpuContext, GpuError> {
-        let desc = wgpu::InstanceDescriptor {
+    /// The instance every context uses: Vulkan, Metal and D3D12
+    /// (`WGPU_BACKEND` overrides), with the window system's display
+    /// connection when there will be a window (GLES needs it to present;
+    /// Vulkan, Metal and D3D12 ignore it).
+    pub fn instance(display: Option<Box<dyn wgpu::wgt::WgpuHasDisplayHandle>>) -> wgpu::Instance {
+        let mut desc = wgpu::InstanceDescriptor {
             backends: wgpu::Backends::PRIMARY,
             ..wgpu::InstanceDescriptor::new_without_display_handle()
         }
         .with_env();
-        let instance = wgpu::Instance::new(desc);
+        desc.display = display;
+        wgpu::Instance::new(desc)
+    }
+
+    /// Open the adapter `pref` asks for, headless.
+    pub fn new(pref: DevicePreference) -> Result<GpuContext, GpuError> {
+        let instance = Self::instance(None);
         let adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
+        Self::open(instance, adapters, pref)
+    }
+
+    /// Open the adapter `pref` asks for among those that can present to
+    /// `surface` (a window's), with the same feature requests as
+    /// [`GpuContext::new`]. `instance` must be the one `surface` was made
+    /// from: an adapter is only compatible with surfaces of its instance.
+    pub fn for_surface(
+        instance: wgpu::Instance,
+        surface: &wgpu::Surface<'_>,
+        pref: DevicePreference,
+    ) -> Result<GpuContext, GpuError> {
+        let all = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
+        let any = !all.is_empty();
+        let adapters: Vec<wgpu::Adapter> = all.into_iter().filter(|a| a.is_surface_supported(surface)).collect();
+        if any && adapters.is_empty() {
+            return Err(GpuError::Surface(
+                "no graphics adapter can present to this window".into(),
+            ));
+        }
+        Self::open(instance, adapters, pref)
+    }
+
+    /// Choose among `adapters` ([`choose_adapter`]) and open a device with
+    /// the optional features it has ([`GrantedFeatures`]).
+    fn open(
+        instance: wgpu::Instance,
+        adapters: Vec<wgpu::Adapter>,
+        pref: DevicePreference,
+    ) -> Result<GpuContext, GpuError> {
         let types: Vec<wgpu::DeviceType> = adapters.iter().map(|a| a.get_info().device_type).collect();
         let index = choose_adapter(&types, pref)?;
         let adapter = adapters.into_iter().nth(index).expect("chosen index is in range");
