@@ -18,6 +18,7 @@ pub mod context;
 pub mod environment;
 pub mod mesh;
 pub mod render;
+pub mod renderer;
 pub mod shaders;
 pub mod types;
 

@@ -135,6 +135,8 @@ fn render_shader_validates_and_host_structs_match() {
         ("cosine", offset_of!(RenderGlobals, cosine)),
         ("filtered", offset_of!(RenderGlobals, filtered)),
         ("seed", offset_of!(RenderGlobals, seed)),
+        ("jitter", offset_of!(RenderGlobals, jitter)),
+        ("acc_weight", offset_of!(RenderGlobals, acc_weight)),
     ] {
         assert_eq!(off(name), rust, "Globals.{name}");
     }
@@ -151,6 +153,24 @@ fn render_shader_validates_and_host_structs_match() {
     ] {
         assert_eq!(off(name), rust, "MaterialMasks.{name}");
     }
+    // The renderer's variants: forced early depth test (needs naga's
+    // EARLY_DEPTH_TEST capability, as wgpu grants it with the feature), the
+    // per-pixel invocation counter, and the accumulation pass.
+    use lumo_gpu::renderer::shading_shader_source;
+    for (early, count) in [(false, true), (true, false), (true, true)] {
+        let src = shading_shader_source(early, count);
+        assert_eq!(src.contains("@fragment @early_depth_test(force)\nfn sphere_fs("), early);
+        assert_eq!(src.contains("atomicAdd(&invocation_counts"), count);
+        let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
+        naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::EARLY_DEPTH_TEST,
+        )
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("early {early}, count {count}: {}", e.emit_to_string(&src)));
+    }
+    let acc = include_str!("../shaders/render/accumulate.wgsl");
+    lumo_gpu::shaders::validate(acc).unwrap_or_else(|e| panic!("{e}"));
 }
 
 #[test]

@@ -29,9 +29,11 @@ struct Globals {
     cosine: u32,
     filtered: u32,
     seed: u32,
-    _pad0: u32,
-    _pad1: u32,
-    _pad2: u32,
+    // This frame's sub-pixel offset from the pixel centre, in pixels
+    // (progressive accumulation: a new position each frame, box filter).
+    jitter: vec2<f32>,
+    // Weight of this frame in the running mean, 1/(k + 1) for frame k.
+    acc_weight: f32,
 }
 
 // Rotation dimension ids, as lumo-cpu's.
@@ -43,6 +45,9 @@ const DIM_SPECULAR: u32 = 2u;
 @group(0) @binding(2) var env_sampler: sampler;
 @group(0) @binding(3) var<storage, read> materials: array<SurfacePoint>;
 @group(0) @binding(4) var<storage, read> masks: array<MaterialMasks>;
+// Image masks: per image a header (width, height as u32 bits) then its
+// values row by row; MaterialMasks' *_param holds the header's index.
+@group(0) @binding(5) var<storage, read> mask_texels: array<f32>;
 
 // A material's masks (lumo-core's Mask, procedural kinds only) and the
 // unmasked values they scale; host twin lumo_gpu::render::GpuMaterialMasks.
@@ -65,6 +70,41 @@ const MASK_CONSTANT: u32 = 1u;
 const MASK_STRIPES: u32 = 2u;
 const MASK_CHECKER: u32 = 3u;
 const MASK_GRADIENT: u32 = 4u;
+const MASK_IMAGE: u32 = 5u;
+
+// MaskImage::bilinear: texel (x, y) at ((x + ½)/W, (y + ½)/H), u wraps,
+// v clamps (math::BilinearTaps::wrap_u).
+fn render_mask_image(base: u32, u: f32, v: f32) -> f32 {
+    let w = bitcast<u32>(mask_texels[base]);
+    let h = bitcast<u32>(mask_texels[base + 1u]);
+    if w == 0u || h == 0u {
+        return 0.0;
+    }
+    let fx = u * f32(w) - 0.5;
+    let fy = clamp(v * f32(h) - 0.5, 0.0, f32(h - 1u));
+    let x0 = math_floor_fast(fx);
+    let y0 = math_floor_fast(fy);
+    let xi = i32(x0);
+    var xi0: u32;
+    if xi < 0 {
+        xi0 = u32(((xi % i32(w)) + i32(w)) % i32(w));
+    } else {
+        xi0 = u32(xi) % w;
+    }
+    let xi1 = select(xi0 + 1u, 0u, xi0 + 1u == w);
+    let yi0 = u32(y0);
+    let yi1 = min(yi0 + 1u, h - 1u);
+    let t = base + 2u;
+    let a = mask_texels[t + yi0 * w + xi0];
+    let b = mask_texels[t + yi0 * w + xi1];
+    let c = mask_texels[t + yi1 * w + xi0];
+    let d = mask_texels[t + yi1 * w + xi1];
+    let tx = fx - x0;
+    let ty = fy - y0;
+    let top = a + (b - a) * tx;
+    let bottom = c + (d - c) * tx;
+    return top + (bottom - top) * ty;
+}
 
 // Mask::sample at uv (u wraps, v clamps).
 fn render_mask_sample(kind: u32, param: f32, uv: vec2<f32>) -> f32 {
@@ -87,6 +127,9 @@ fn render_mask_sample(kind: u32, param: f32, uv: vec2<f32>) -> f32 {
         }
         case MASK_GRADIENT: {
             return u;
+        }
+        case MASK_IMAGE: {
+            return render_mask_image(bitcast<u32>(param), uv.x, uv.y);
         }
         default: {
             return 1.0;
@@ -141,18 +184,24 @@ fn background_vs(@builtin(vertex_index) i: u32) -> BackgroundOut {
     // One triangle covering the viewport: (-1,-1), (3,-1), (-1,3).
     let x = f32((i << 1u) & 2u) * 2.0 - 1.0;
     let y = f32(i & 2u) * 2.0 - 1.0;
+    // Depth 1: drawn after the spheres with compare Equal against the
+    // cleared depth, so only uncovered pixels run background_fs.
     return BackgroundOut(vec4<f32>(x, y, 1.0, 1.0));
 }
 
 @fragment
 fn background_fs(in: BackgroundOut) -> @location(0) vec4<f32> {
-    // Fragment coordinates are pixel centres (x + ½, y + ½), y down.
-    let d = render_camera_direction(in.clip.xy);
-    return vec4<f32>(render_env_radiance(d, 0.0), 1.0);
+    // Fragment coordinates are pixel centres (x + ½, y + ½), y down; the
+    // frame's jitter moves the sample inside the pixel. Alpha 0: background.
+    let d = render_camera_direction(in.clip.xy + globals.jitter);
+    return vec4<f32>(render_env_radiance(d, 0.0), 0.0);
 }
 
 struct SphereOut {
-    @builtin(position) clip: vec4<f32>,
+    // Invariant: the depth pre-pass and the shading pass compute the same
+    // depth bit for bit, so the shading pass's Equal test passes exactly
+    // on the visible surface.
+    @builtin(position) @invariant clip: vec4<f32>,
     @location(0) world: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) uv: vec2<f32>,
@@ -167,7 +216,12 @@ fn sphere_vs(
     @location(3) material: u32,
 ) -> SphereOut {
     let world = center_radius.xyz + position * center_radius.w;
-    return SphereOut(globals.view_proj * vec4<f32>(world, 1.0), world, position, uv, material);
+    var clip = globals.view_proj * vec4<f32>(world, 1.0);
+    // The frame's sub-pixel jitter as a clip-space translation (NDC spans
+    // 2/W per pixel, y up), the same offset the background ray gets.
+    clip.x += globals.jitter.x * (2.0 / globals.width) * clip.w;
+    clip.y -= globals.jitter.y * (2.0 / globals.height) * clip.w;
+    return SphereOut(clip, world, position, uv, material);
 }
 
 // The mc estimate at one surface point (lumo-core's estimate::mc::shade).
@@ -206,8 +260,12 @@ fn render_mc_shade(sp: SurfacePoint, sf: ShadingFrame, px: vec2<u32>) -> vec3<f3
     return diffuse / f32(max(nd, 1u)) + specular / f32(max(ns, 1u)) + coat;
 }
 
+// lumo_gpu::renderer composes this entry point with `@early_depth_test(force)`
+// where the adapter has the feature, and, for the overdraw test, with an
+// invocation counter at the marker line.
 @fragment
 fn sphere_fs(in: SphereOut) -> @location(0) vec4<f32> {
+    // @count-invocation
     let n = normalize(in.normal);
     let wo = normalize(globals.cam_pos - in.world);
     let sf = estimate_shading_frame(n, wo);
