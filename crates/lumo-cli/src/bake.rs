@@ -2,6 +2,7 @@
 //! the GGX-prefiltered cube with all mips (KTX2), SH9 irradiance (JSON) and
 //! the split-sum DFG table (EXR).
 
+use crate::env::sibling;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use lumo_core::bake::prefilter::{default_samples, roughness_for_mip};
@@ -11,7 +12,7 @@ use lumo_core::environment::cube::CubeMap;
 use lumo_core::glam::Vec3;
 use lumo_core::image::Image;
 use lumo_io::ktx2::Ktx2Format;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 #[derive(Args, Debug)]
@@ -43,11 +44,6 @@ pub struct BakeArgs {
     pub threads: Option<usize>,
     #[arg(long, short)]
     pub quiet: bool,
-}
-
-fn sibling(out: &Path, suffix: &str) -> PathBuf {
-    let stem = out.file_stem().and_then(|s| s.to_str()).unwrap_or("ibl");
-    out.with_file_name(format!("{stem}{suffix}"))
 }
 
 pub fn run(args: BakeArgs) -> Result<(), String> {
@@ -121,17 +117,19 @@ pub fn run(args: BakeArgs) -> Result<(), String> {
         "mip m of {mips} holds perceptual roughness m/{} (alpha = roughness^2)",
         mips - 1
     );
+    let mip_roughness: Vec<f32> = (0..mips).map(|m| roughness_for_mip(m, mips)).collect();
+    let table = lumo_io::ktx2::mip_roughness_value(&mip_roughness);
     let meta = [
-        ("lumo.roughnessMapping", mapping.as_str()),
+        (lumo_io::ktx2::KEY_ROUGHNESS_MAPPING, mapping.as_str()),
+        (lumo_io::ktx2::KEY_MIP_ROUGHNESS, table.as_str()),
         (
-            "lumo.filter",
+            lumo_io::ktx2::KEY_FILTER,
             "GGX, n = v = r, N.L weighted, filtered importance sampling (Krivanek & Colbert 2008)",
         ),
     ];
     lumo_io::ktx2::write_ktx2_cube(&args.output, &specular, format, &meta).map_err(|e| e.to_string())?;
-    let json = sh_json(&irradiance, &mapping, mips);
     let sh_path = sibling(&args.output, ".sh.json");
-    lumo_io::output::write_atomic(&sh_path, json.as_bytes()).map_err(|e| e.to_string())?;
+    lumo_io::sh_json::write_sh_json(&sh_path, &irradiance, &mapping, &mip_roughness).map_err(|e| e.to_string())?;
     let lut_img = Image::from_pixels(
         lut.size,
         lut.size,
@@ -161,22 +159,4 @@ pub fn run(args: BakeArgs) -> Result<(), String> {
         );
     }
     Ok(())
-}
-
-/// The SH coefficients as JSON: radiance coefficients in the
-/// Ramamoorthi-Hanrahan order and their irradiance/π form (cmgen's).
-fn sh_json(sh: &sh::Sh9, mapping: &str, mips: usize) -> String {
-    let fmt = |c: &[Vec3; 9]| {
-        c.iter()
-            .map(|v| format!("[{:.9e}, {:.9e}, {:.9e}]", v.x, v.y, v.z))
-            .collect::<Vec<_>>()
-            .join(",\n    ")
-    };
-    let over_pi = sh.irradiance_over_pi();
-    format!(
-        "{{\n  \"order\": \"Y00, Y1-1, Y10, Y11, Y2-2, Y2-1, Y20, Y21, Y22 (x, y, z = lumo's axes, +Y up)\",\n  \"radiance\": [\n    {}\n  ],\n  \"irradiance_over_pi\": [\n    {}\n  ],\n  \"roughness_mapping\": \"{mapping}\",\n  \"mip_roughness\": [{}]\n}}\n",
-        fmt(&sh.coeffs),
-        fmt(&over_pi.coeffs),
-        (0..mips).map(|m| format!("{}", roughness_for_mip(m, mips))).collect::<Vec<_>>().join(", ")
-    )
 }

@@ -264,7 +264,30 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
             settings.mode
         ));
     }
-    let env = crate::env::load(&scene.environment)?;
+    // A KTX2 environment in the prefiltered mode is a baked chain, used as
+    // it is; in the other modes (or with a single level) its level 0 is the
+    // environment.
+    let baked = match crate::env::ktx2_source(&scene.environment.source) {
+        Some(path) if settings.mode == Mode::Prefiltered => {
+            let b = crate::env::load_baked(path)?;
+            if b.cube.mip_count() > 1 {
+                Some((path.to_path_buf(), b))
+            } else {
+                if !args.quiet {
+                    eprintln!(
+                        "lumo: {} has a single level, not a prefiltered chain: baking it in memory",
+                        path.display()
+                    );
+                }
+                None
+            }
+        }
+        _ => None,
+    };
+    let env = match &baked {
+        Some((_, b)) => crate::env::environment_from_cube(b.cube.clone(), &scene.environment),
+        None => crate::env::load(&scene.environment)?,
+    };
 
     let pool = build_pool(args.threads)?;
     let total = (scene.width * scene.height) as u64;
@@ -287,11 +310,39 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     };
     let ibl = (settings.mode == Mode::Prefiltered).then(|| {
         let t = Instant::now();
-        let mut ibl = pool.install(|| lumo_cpu::bake::bake_ibl(&scene, &env, &|_| {}));
+        let mut ibl = match baked {
+            Some((path, b)) => {
+                if !args.quiet {
+                    let m = b.cube.mip_count();
+                    let rough: Vec<String> = (0..m).map(|i| format!("{:.3}", b.mapping.roughness(i, m))).collect();
+                    eprintln!(
+                        "lumo: prefiltered chain from {} ({}², {m} mips, roughness {} by {}), SH {}",
+                        path.display(),
+                        b.cube.size(),
+                        rough.join("/"),
+                        if b.mapping_from_metadata {
+                            "its metadata"
+                        } else {
+                            "the linear default m/(M-1)"
+                        },
+                        match &b.sh_file {
+                            Some(p) => format!("from {}", p.display()),
+                            None => "projected from its level 0".to_string(),
+                        }
+                    );
+                }
+                let (rot, k) = (scene.environment.rotation_deg, scene.environment.intensity);
+                pool.install(|| lumo_cpu::bake::ibl_from_baked(&scene, b.cube, b.mapping, b.irradiance, rot, k))
+            }
+            None => {
+                let ibl = pool.install(|| lumo_cpu::bake::bake_ibl(&scene, &env, &|_| {}));
+                if !args.quiet {
+                    eprintln!("lumo: baked the prefiltered IBL in {:.2} s", t.elapsed().as_secs_f64());
+                }
+                ibl
+            }
+        };
         ibl.multiscatter = args.multiscatter;
-        if !args.quiet {
-            eprintln!("lumo: baked the prefiltered IBL in {:.2} s", t.elapsed().as_secs_f64());
-        }
         ibl
     });
     let img = match crate::render_gpu::gpu_render(&args, &scene, &env, &settings)? {

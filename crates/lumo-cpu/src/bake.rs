@@ -65,17 +65,42 @@ pub fn prefilter_cube(
 /// Everything the `prefiltered` mode needs for `scene` under `env`: the
 /// GGX-prefiltered cube at the environment cube's size with its full mip
 /// chain and the default per-mip sample counts, SH9 irradiance of the
-/// full-resolution equirect, and a 32² DFG table (1024 samples per texel)
-/// for each (distribution, shadowing) pair the scene's materials use.
+/// full-resolution equirect, and the scene's DFG tables ([`dfg_tables`]).
 pub fn bake_ibl(
     scene: &lumo_core::scene::Scene,
     env: &lumo_core::environment::Environment,
     progress: &(dyn Fn(usize) + Sync),
 ) -> lumo_core::estimate::prefiltered::PrefilteredIbl {
-    use lumo_core::bake::{dfg, prefilter::default_samples, sh};
+    use lumo_core::bake::{prefilter::default_samples, sh};
     let m = env.cube.mip_count();
     let specular = prefilter_cube(&env.cube, env.cube.size(), m, &|mip| default_samples(mip, m), progress);
     let irradiance = sh::project_equirect(&env.equirect);
+    lumo_core::estimate::prefiltered::PrefilteredIbl::new(
+        specular,
+        irradiance,
+        dfg_tables(scene),
+        env.rotation_deg(),
+        env.intensity,
+    )
+}
+
+/// Size of the DFG tables of the `prefiltered` mode: (A, B) are smooth in
+/// n·v and roughness, and bilinear lookups of a 32² table at 1024 samples
+/// per texel differ from the integral by well under 1 % (`bake::dfg` tests).
+pub const RENDER_DFG_SIZE: usize = 32;
+/// Samples per texel of those tables.
+pub const RENDER_DFG_SAMPLES: u32 = 1024;
+
+/// One DFG table ([`RENDER_DFG_SIZE`]²) for each (distribution, shadowing)
+/// pair `scene`'s materials use, built in parallel. Cheap (~10 ms per table
+/// on one core), so a render from a baked file computes them rather than
+/// reading a baked table whose model may not be the scene's.
+pub fn dfg_tables(
+    scene: &lumo_core::scene::Scene,
+) -> Vec<(
+    (lumo_core::brdf::Distribution, lumo_core::brdf::Shadowing),
+    lumo_core::bake::dfg::DfgLut,
+)> {
     let mut pairs = Vec::new();
     for (_, mat) in &scene.materials {
         let key = (
@@ -86,9 +111,36 @@ pub fn bake_ibl(
             pairs.push(key);
         }
     }
-    let luts = pairs
+    pairs
         .into_par_iter()
-        .map(|(d, g)| ((d, g), dfg::build(32, 1024, d, g)))
-        .collect();
-    lumo_core::estimate::prefiltered::PrefilteredIbl::new(specular, irradiance, luts, env.rotation_deg(), env.intensity)
+        .map(|(d, g)| {
+            (
+                (d, g),
+                lumo_core::bake::dfg::build(RENDER_DFG_SIZE, RENDER_DFG_SAMPLES, d, g),
+            )
+        })
+        .collect()
+}
+
+/// The `prefiltered` mode's data from a baked chain (a KTX2 read back):
+/// `specular` as it is with its roughness `mapping`, the SH9 `irradiance`
+/// (the bake's, or projected from the chain's level 0 by the caller), and
+/// freshly computed DFG tables for `scene` — no prefiltering.
+pub fn ibl_from_baked(
+    scene: &lumo_core::scene::Scene,
+    specular: CubeMap,
+    mapping: lumo_core::bake::prefilter::RoughnessMapping,
+    irradiance: lumo_core::bake::sh::Sh9,
+    rotation_deg: f32,
+    intensity: f32,
+) -> lumo_core::estimate::prefiltered::PrefilteredIbl {
+    let mut ibl = lumo_core::estimate::prefiltered::PrefilteredIbl::new(
+        specular,
+        irradiance,
+        dfg_tables(scene),
+        rotation_deg,
+        intensity,
+    );
+    ibl.mapping = mapping;
+    ibl
 }

@@ -40,6 +40,7 @@ use std::path::Path;
 
 use glam::Vec3;
 use half::f16;
+use lumo_core::bake::prefilter::RoughnessMapping;
 use lumo_core::environment::cube::{CubeLevel, CubeMap};
 
 use crate::error::{check_dimensions, read_file, IoError};
@@ -464,6 +465,59 @@ pub fn write_ktx2_cube(
 ) -> Result<(), IoError> {
     let bytes = encode_ktx2_cube(cube, format, metadata).map_err(|e| e.with_path(path))?;
     write_atomic(path, &bytes)
+}
+
+// ---------------------------------------------------------------- metadata
+
+/// Key/value key of lumo's machine-readable roughness table: the
+/// perceptual roughness of every mip, finest first, as space-separated
+/// decimals ("0 0.125 0.25 …").
+pub const KEY_MIP_ROUGHNESS: &str = "lumo.mipRoughness";
+/// Key of lumo's sentence describing the mapping ("mip m of 9 holds
+/// perceptual roughness m/8 …"); files from before [`KEY_MIP_ROUGHNESS`]
+/// carry only this one.
+pub const KEY_ROUGHNESS_MAPPING: &str = "lumo.roughnessMapping";
+/// Key of lumo's description of the filter.
+pub const KEY_FILTER: &str = "lumo.filter";
+
+/// The value of [`KEY_MIP_ROUGHNESS`] for a chain whose mip m holds `table[m]`.
+pub fn mip_roughness_value(table: &[f32]) -> String {
+    table.iter().map(|r| format!("{r}")).collect::<Vec<_>>().join(" ")
+}
+
+/// How a baked chain of `mip_count` levels maps mips to roughness, from its
+/// key/value data: lumo's table ([`KEY_MIP_ROUGHNESS`]) when present; else
+/// the "m/K" of an older lumo file's [`KEY_ROUGHNESS_MAPPING`]; else (files
+/// of other tools, glTF-IBL-Sampler's among them) the linear m/(M − 1).
+/// A table that does not fit the chain is an error, not a guess.
+pub fn roughness_mapping(metadata: &[(String, String)], mip_count: usize) -> Result<RoughnessMapping, String> {
+    let get = |key: &str| metadata.iter().find(|(k, _)| k == key).map(|(_, v)| v.as_str());
+    if let Some(v) = get(KEY_MIP_ROUGHNESS) {
+        let table = v
+            .split_ascii_whitespace()
+            .map(|t| t.parse::<f32>())
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|_| format!("{KEY_MIP_ROUGHNESS} '{v}' is not a list of numbers"))?;
+        return RoughnessMapping::from_table(table, mip_count).map_err(|e| format!("{KEY_MIP_ROUGHNESS}: {e}"));
+    }
+    if let Some(v) = get(KEY_ROUGHNESS_MAPPING) {
+        // "... roughness m/K ...": mip m holds m/K.
+        let k = v
+            .split("m/")
+            .nth(1)
+            .map(|rest| rest.chars().take_while(char::is_ascii_digit).collect::<String>())
+            .and_then(|d| d.parse::<usize>().ok());
+        return match k {
+            Some(k) if k == mip_count.saturating_sub(1) => Ok(RoughnessMapping::Linear),
+            Some(k) if k >= mip_count.saturating_sub(1) && k > 0 => {
+                RoughnessMapping::from_table((0..mip_count).map(|m| m as f32 / k as f32).collect(), mip_count)
+            }
+            _ => Err(format!(
+                "{KEY_ROUGHNESS_MAPPING} '{v}' does not fit a chain of {mip_count} mips"
+            )),
+        };
+    }
+    Ok(RoughnessMapping::Linear)
 }
 
 // ---------------------------------------------------------------- reading

@@ -10,3 +10,4 @@ pub mod ktx2;
 pub mod output;
 pub mod png;
 pub mod scene;
+pub mod sh_json;

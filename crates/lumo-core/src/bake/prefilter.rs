@@ -48,6 +48,76 @@ pub fn mip_for_roughness(r: f32, mip_count: usize) -> f32 {
     r.clamp(0.0, 1.0) * mip_count.saturating_sub(1) as f32
 }
 
+/// How the mips of a prefiltered chain map to perceptual roughness.
+///
+/// lumo writes the table of every mip's roughness into its KTX2 files
+/// (`lumo.mipRoughness`); a file from another tool without such metadata is
+/// read with [`RoughnessMapping::Linear`], the convention of
+/// glTF-IBL-Sampler (`roughness = mip / (levels − 1)` in its `lib.cpp`), the
+/// glTF Sample Viewer (`lod = roughness · (mipCount − 1)`) and Bevy.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum RoughnessMapping {
+    /// Mip m of M holds m/(M − 1): [`roughness_for_mip`] / [`mip_for_roughness`].
+    #[default]
+    Linear,
+    /// Mip m holds `table[m]`: strictly increasing, within [0, 1], one entry
+    /// per mip (Filament's cmgen, for instance, is quadratic in lod).
+    Table(Vec<f32>),
+}
+
+impl RoughnessMapping {
+    /// A table mapping, checked: one finite entry per mip, within [0, 1],
+    /// strictly increasing (so that every roughness has one lod).
+    pub fn from_table(table: Vec<f32>, mip_count: usize) -> Result<Self, String> {
+        if table.len() != mip_count {
+            return Err(format!(
+                "roughness table has {} entries for {mip_count} mips",
+                table.len()
+            ));
+        }
+        if let Some(r) = table.iter().find(|r| !(r.is_finite() && (0.0..=1.0).contains(*r))) {
+            return Err(format!("roughness {r} outside 0..1 in the roughness table"));
+        }
+        if table.windows(2).any(|w| w[1] <= w[0]) {
+            return Err("roughness table is not strictly increasing".into());
+        }
+        Ok(RoughnessMapping::Table(table))
+    }
+
+    /// Perceptual roughness held by mip `mip` of a `mip_count`-level chain.
+    pub fn roughness(&self, mip: usize, mip_count: usize) -> f32 {
+        match self {
+            RoughnessMapping::Linear => roughness_for_mip(mip, mip_count),
+            RoughnessMapping::Table(t) => t.get(mip).or(t.last()).copied().unwrap_or(0.0),
+        }
+    }
+
+    /// Fractional lod of perceptual roughness `r` in a `mip_count`-level
+    /// chain: the inverse of [`Self::roughness`], linear in roughness
+    /// between two mips (for [`Self::Linear`] exactly r (M − 1)); clamped to
+    /// the chain's range.
+    #[inline]
+    pub fn lod(&self, r: f32, mip_count: usize) -> f32 {
+        match self {
+            RoughnessMapping::Linear => mip_for_roughness(r, mip_count),
+            RoughnessMapping::Table(t) => {
+                let n = t.len().min(mip_count);
+                if n <= 1 {
+                    return 0.0;
+                }
+                if r <= t[0] {
+                    return 0.0;
+                }
+                // First mip whose roughness is at least r (few mips: linear scan).
+                let hi = (1..n).find(|&m| t[m] >= r).unwrap_or(n - 1);
+                let (a, b) = (t[hi - 1], t[hi]);
+                let f = ((r - a) / (b - a)).clamp(0.0, 1.0);
+                (hi - 1) as f32 + f
+            }
+        }
+    }
+}
+
 /// Default sample count for mip `mip` of `mip_count`: 1 for the mirror
 /// (mip 0 is a copy); otherwise, with r = m/(M − 1) and k = 8r the mip's
 /// place in a 9-level (256²) chain, N = 64 · 4^(k − 1) rounded to a power
@@ -275,6 +345,28 @@ mod tests {
         }
         assert_eq!(roughness_for_mip(0, 1), 0.0);
         assert_eq!(roughness_for_mip(8, 9), 1.0);
+    }
+
+    #[test]
+    fn table_mapping_inverts_and_interpolates() {
+        let lin: Vec<f32> = (0..9).map(|m| roughness_for_mip(m, 9)).collect();
+        let table = RoughnessMapping::from_table(lin, 9).unwrap();
+        for r in [0.0, 0.03, 0.125, 0.4, 0.77, 1.0] {
+            let (a, b) = (table.lod(r, 9), RoughnessMapping::Linear.lod(r, 9));
+            assert!((a - b).abs() < 1e-5, "{r}: {a} vs {b}");
+        }
+        // A quadratic table: mip 2 of 5 holds 0.25, half-way to 0.5 is lod 2.5.
+        let q = RoughnessMapping::from_table(vec![0.0, 0.0625, 0.25, 0.5625, 1.0], 5).unwrap();
+        assert!((q.lod(0.25, 5) - 2.0).abs() < 1e-6);
+        assert!((q.lod(0.40625, 5) - 2.5).abs() < 1e-6);
+        assert_eq!(q.lod(2.0, 5), 4.0);
+        for m in 0..5 {
+            assert!((q.lod(q.roughness(m, 5), 5) - m as f32).abs() < 1e-6);
+        }
+        assert!(RoughnessMapping::from_table(vec![0.0, 0.5], 3).is_err());
+        assert!(RoughnessMapping::from_table(vec![0.0, 0.5, 0.5], 3).is_err());
+        assert!(RoughnessMapping::from_table(vec![0.0, f32::NAN, 1.0], 3).is_err());
+        assert!(RoughnessMapping::from_table(vec![0.0, 0.5, 1.5], 3).is_err());
     }
 
     #[test]

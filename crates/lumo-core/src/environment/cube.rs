@@ -134,6 +134,26 @@ impl CubeLevel {
         top * (1.0 - ty) + bottom * ty
     }
 
+    /// Resample this level onto a `width` × `height` equirect (the
+    /// convention of [`super::equirect`]): each texel the mean of `k` × `k`
+    /// stratified seamless bilinear lookups over its (u, v) footprint.
+    pub fn to_equirect(&self, width: usize, height: usize, k: usize) -> crate::image::Image {
+        let (w, h) = (width.max(1), height.max(1));
+        let mut pixels = Vec::with_capacity(w * h);
+        for y in 0..h {
+            for x in 0..w {
+                pixels.push(crate::sampling::texel_box_mean(x, y, w, h, k, |s, t| {
+                    self.bilinear(super::equirect::uv_to_dir(Vec2::new(s, t)))
+                }));
+            }
+        }
+        crate::image::Image {
+            width: w,
+            height: h,
+            pixels,
+        }
+    }
+
     /// Seamless bilinear lookup in direction `d`.
     #[inline]
     pub fn bilinear(&self, d: Vec3) -> Vec3 {

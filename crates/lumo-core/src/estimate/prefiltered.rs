@@ -19,6 +19,7 @@
 
 use super::ShadingFrame;
 use crate::bake::dfg::DfgLut;
+use crate::bake::prefilter::RoughnessMapping;
 use crate::bake::sh::Sh9;
 use crate::brdf::fresnel::f_schlick;
 use crate::brdf::Diffuse;
@@ -33,8 +34,10 @@ use glam::Vec3;
 /// intensity are applied at lookup, as `Environment` does).
 #[derive(Clone, Debug)]
 pub struct PrefilteredIbl {
-    /// Mip m holds perceptual roughness `bake::prefilter::roughness_for_mip(m, M)`.
+    /// The prefiltered chain; mip m holds the roughness `mapping` gives it.
     pub specular: CubeMap,
+    /// Roughness ↔ mip of `specular` (lumo's own bakes: m/(M − 1)).
+    pub mapping: RoughnessMapping,
     pub irradiance: Sh9,
     /// One DFG table per (distribution, shadowing) pair the scene uses.
     pub dfg: Vec<((Distribution, Shadowing), DfgLut)>,
@@ -55,6 +58,7 @@ impl PrefilteredIbl {
     ) -> Self {
         PrefilteredIbl {
             specular,
+            mapping: RoughnessMapping::Linear,
             irradiance,
             dfg,
             multiscatter: false,
@@ -72,7 +76,7 @@ impl PrefilteredIbl {
     /// Prefiltered radiance towards world direction `d` at perceptual roughness `r`.
     #[inline]
     pub fn specular_radiance(&self, d: Vec3, roughness: f32) -> Vec3 {
-        let lod = crate::bake::prefilter::mip_for_roughness(roughness, self.specular.mip_count());
+        let lod = self.mapping.lod(roughness, self.specular.mip_count());
         self.specular.trilinear(self.to_env(d), lod) * self.intensity
     }
 
