@@ -1,17 +1,19 @@
-//! `lumo bench`: timing of the CPU renderer on the built-in scene.
+//! `lumo bench`: timing of the CPU renderer on the built-in scene, or of
+//! the GPU renderer with `--device gpu` (crate::bench_gpu).
 
 use clap::Args;
 use lumo_core::estimate::Mode;
-use lumo_core::scene::Scene;
 use lumo_cpu::RenderSettings;
 use std::time::Instant;
 
 #[derive(Args, Debug)]
 pub struct BenchArgs {
-    #[arg(long, default_value_t = 1024)]
-    pub width: usize,
-    #[arg(long, default_value_t = 1024)]
-    pub height: usize,
+    /// Image width (default 1024 on the CPU, 1920 on the GPU).
+    #[arg(long)]
+    pub width: Option<usize>,
+    /// Image height (default 1024 on the CPU, 1080 on the GPU).
+    #[arg(long)]
+    pub height: Option<usize>,
     /// Diffuse and specular samples per pixel each.
     #[arg(long, default_value_t = 64)]
     pub spp: u32,
@@ -26,25 +28,51 @@ pub struct BenchArgs {
     /// Also time the reference estimator at this many samples per pixel.
     #[arg(long)]
     pub reference_spp: Option<u32>,
+    /// Scene: a built-in (spheres, layered, overlap) or a TOML file.
+    #[arg(long, default_value = "spheres")]
+    pub scene: String,
+    /// cpu, or gpu: frame times of the wgpu renderer (GPU timestamps) for
+    /// each of --gpu-spp with the depth pre-pass on and off, and the
+    /// counted overdraw.
+    #[arg(long, default_value = "cpu")]
+    pub device: BenchDevice,
+    /// GPU: diffuse = specular samples per pixel per frame, comma-separated.
+    #[arg(long, default_value = "16,64,256", value_delimiter = ',')]
+    pub gpu_spp: Vec<u32>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum BenchDevice {
+    Cpu,
+    Gpu,
 }
 
 pub fn run(args: BenchArgs) -> Result<(), String> {
-    lumo_io::scene::check_image_size(args.width, args.height)?;
+    let gpu = args.device == BenchDevice::Gpu;
+    let width = args.width.unwrap_or(if gpu { 1920 } else { 1024 });
+    let height = args.height.unwrap_or(if gpu { 1080 } else { 1024 });
+    lumo_io::scene::check_image_size(width, height)?;
     if args.runs == 0 || args.spp == 0 {
         return Err("--runs and --spp must be at least 1".into());
     }
-    let mut scene = Scene::spheres();
-    scene.width = args.width;
-    scene.height = args.height;
+    let (mut scene, _) = crate::render::load_scene(&args.scene)?;
+    scene.width = width;
+    scene.height = height;
+    if gpu {
+        scene.environment.source = crate::env::parse_env_arg(&args.env)?;
+        let env = crate::env::load(&scene.environment)?;
+        return crate::bench_gpu::run(&scene, &env, &args);
+    }
     scene.environment.source = crate::env::parse_env_arg(&args.env)?;
     let t0 = Instant::now();
     let env = crate::env::load(&scene.environment)?;
     let env_secs = t0.elapsed().as_secs_f64();
     let pool = crate::render::build_pool(args.threads)?;
     crate::outln!(
-        "lumo bench: spheres {}x{}, env {} ({:.3} s to load and prepare), {} threads",
-        args.width,
-        args.height,
+        "lumo bench: {} {}x{}, env {} ({:.3} s to load and prepare), {} threads",
+        args.scene,
+        width,
+        height,
         args.env,
         env_secs,
         pool.current_num_threads()
@@ -72,7 +100,7 @@ pub fn run(args: BenchArgs) -> Result<(), String> {
         times.sort_by(f64::total_cmp);
         let best = times[0];
         let mean = times.iter().sum::<f64>() / times.len() as f64;
-        let samples = (args.width * args.height) as f64 * samples_per_pixel;
+        let samples = (width * height) as f64 * samples_per_pixel;
         let label = match mode {
             Mode::Mc => format!("mc {spp}+{spp} spp"),
             Mode::Reference => format!("reference {spp} spp"),

@@ -3,6 +3,7 @@
 
 mod bake;
 mod bench;
+mod bench_gpu;
 mod compare;
 mod env;
 mod furnace;

@@ -16,7 +16,9 @@ pub fn gpu_render(
 ) -> Result<Option<Image>, String> {
     let (device, quiet) = (args.device, args.quiet);
     use lumo_core::estimate::Mode;
+    use lumo_gpu::renderer::{RenderOptions, Renderer};
     use lumo_gpu::{DevicePreference, GpuContext};
+    check_gpu_flags(args)?;
     if device == Device::Cpu || (device == Device::Auto && settings.mode != Mode::Mc) {
         return Ok(None);
     }
@@ -34,7 +36,29 @@ pub fn gpu_render(
         eprintln!("lumo: rendering on {}", ctx.describe());
     }
     let genv = lumo_gpu::environment::GpuEnvironment::upload(&ctx, env);
-    match lumo_gpu::render::render_mc(&ctx, scene, &genv, &settings.mc, settings.seed) {
+    let opts = RenderOptions {
+        mc: settings.mc,
+        progressive: args.frames > 1,
+        prepass: !args.no_prepass,
+        seed: settings.seed,
+    };
+    let rendered = Renderer::new(&ctx, scene, &genv, opts).and_then(|mut r| {
+        let mut gpu_ms = 0.0;
+        for _ in 0..args.frames {
+            r.render_frame(&ctx);
+            gpu_ms += r.stats(&ctx).gpu_ms.unwrap_or(0.0);
+        }
+        if !quiet && args.frames > 1 {
+            eprintln!(
+                "lumo: {} progressive frames (unfiltered lookups), {} samples per pixel, {:.1} ms GPU time per frame",
+                r.frames(),
+                r.samples_per_pixel(),
+                gpu_ms / r.frames() as f64
+            );
+        }
+        r.read_image(&ctx)
+    });
+    match rendered {
         Ok(img) => Ok(Some(img)),
         Err(e) if device == Device::Gpu => Err(format!("--device gpu: {e}")),
         Err(e) => {
@@ -46,6 +70,17 @@ pub fn gpu_render(
     }
 }
 
+/// `--frames` and `--no-prepass` belong to the GPU renderer.
+fn check_gpu_flags(args: &RenderArgs) -> Result<(), String> {
+    if args.frames == 0 || args.frames > 1 << 16 {
+        return Err(format!("--frames {} outside 1..65536", args.frames));
+    }
+    if args.device == Device::Cpu && (args.frames > 1 || args.no_prepass) {
+        return Err("--frames and --no-prepass are options of the GPU renderer (add --device gpu)".into());
+    }
+    Ok(())
+}
+
 #[cfg(not(feature = "gpu"))]
 pub fn gpu_render(
     args: &RenderArgs,
@@ -54,6 +89,7 @@ pub fn gpu_render(
     _settings: &RenderSettings,
 ) -> Result<Option<Image>, String> {
     let (device, quiet) = (args.device, args.quiet);
+    check_gpu_flags(args)?;
     match device {
         Device::Cpu => Ok(None),
         Device::Gpu => Err("--device gpu: this lumo was built without the `gpu` feature".into()),

@@ -12,7 +12,7 @@ use std::path::PathBuf;
 pub const SPHERES_ROUGHNESS: [f32; 8] = [0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5];
 
 /// Built-in scene names.
-pub const BUILTIN_SCENES: [&str; 2] = ["spheres", "layered"];
+pub const BUILTIN_SCENES: [&str; 3] = ["spheres", "layered", "overlap"];
 
 /// Where the environment comes from.
 #[derive(Clone, Debug, PartialEq)]
@@ -161,6 +161,7 @@ impl Scene {
         match name {
             "spheres" => Some(Self::spheres()),
             "layered" => Some(Self::layered()),
+            "overlap" => Some(Self::overlap()),
             _ => None,
         }
     }
@@ -198,6 +199,21 @@ impl Scene {
             sensor: None,
             lens: None,
         }
+    }
+
+    /// The test scene's 64 materials as overlapping spheres (radius 0.7 on
+    /// the unit grid, four depth layers 0.6 apart), listed back to front:
+    /// the worst order for a renderer without a depth pre-pass, so the GPU
+    /// benchmark's overdraw ratio shows what the pre-pass saves.
+    pub fn overlap() -> Scene {
+        let mut s = Self::spheres();
+        for (i, sp) in s.spheres.iter_mut().enumerate() {
+            let (row, col) = (i / 8, i % 8);
+            sp.radius = 0.7;
+            sp.center.z = ((row + col) % 4) as f32 * 0.6;
+        }
+        s.spheres.sort_by(|a, b| a.center.z.total_cmp(&b.center.z));
+        s
     }
 
     /// The lecture's masks and layers: top row roughness from masks (stripes,

@@ -11,6 +11,10 @@
 //! a GPU, the dominant vertex cost on lavapipe, where 128×64 would do below
 //! 512² (0.15 px at R = 256 px).
 //!
+//! [`tessellation_for`] picks the coarsest power-of-two tessellation whose
+//! chord error stays under [`MAX_FACET_PX`] for the largest sphere on
+//! screen (the renderer's default), [`SEGMENTS`] × [`RINGS`] at most.
+//!
 //! UVs follow lumo-core's `Sphere::uv`: u = 0.5 + atan2(n.x, n.z)/(2π),
 //! v = acos(n.y)/π. The seam (u = 0 = 1, at −Z) has duplicated vertices so
 //! that u does not wrap inside a triangle.
@@ -104,6 +108,36 @@ impl SphereMesh {
 }
 
 /// One instance per scene sphere, in scene order.
+/// Largest chord-to-circle deviation allowed on a silhouette, in pixels:
+/// a tenth of a pixel is below what a box-filtered pixel can show.
+pub const MAX_FACET_PX: f32 = 0.1;
+
+/// (segments, rings) for `scene` at its image size: the smallest power of
+/// two n ≥ 16 with R (1 − cos(π/n)) ≤ MAX_FACET_PX for R the largest
+/// projected sphere radius in pixels (R ≈ r / (d tan(fov/2)) · H/2 at
+/// centre distance d, grown by r/d to cover the perspective widening),
+/// rings n/2; capped at SEGMENTS × RINGS (cameras inside a sphere).
+pub fn tessellation_for(scene: &Scene) -> (u32, u32) {
+    let cam = &scene.camera;
+    let tan_half = (cam.vfov_deg.to_radians() * 0.5).tan().max(1e-6);
+    let half_h = scene.height as f32 * 0.5;
+    let mut r_px = 0.0f32;
+    for s in &scene.spheres {
+        let d = (s.center - cam.position).length();
+        if d <= s.radius * 1.01 {
+            return (SEGMENTS, RINGS);
+        }
+        // Angular radius asin(r/d), projected near the image centre.
+        let ang = (s.radius / d).asin();
+        r_px = r_px.max(ang.tan() / tan_half * half_h);
+    }
+    let mut n = 16u32;
+    while n < SEGMENTS && r_px * (1.0 - (std::f32::consts::PI / n as f32).cos()) > MAX_FACET_PX {
+        n *= 2;
+    }
+    (n, n / 2)
+}
+
 pub fn instances(scene: &Scene) -> Vec<SphereInstance> {
     scene
         .spheres
@@ -120,6 +154,34 @@ pub fn instances(scene: &Scene) -> Vec<SphereInstance> {
 mod tests {
     use super::*;
     use lumo_core::glam::Vec3;
+
+    #[test]
+    fn tessellation_follows_the_projected_size() {
+        let mut s = Scene::spheres();
+        let mut last = 0;
+        for (w, h) in [(128, 72), (480, 270), (1920, 1080), (7680, 4320)] {
+            s.width = w;
+            s.height = h;
+            let (n, rings) = tessellation_for(&s);
+            assert_eq!(rings, n / 2);
+            assert!(n.is_power_of_two() && (16..=SEGMENTS).contains(&n));
+            assert!(n >= last, "{w}x{h}: {n} segments < {last}");
+            last = n;
+        }
+        // A sphere filling a 1080p frame's height needs the finest mesh:
+        // R = 540 px, 540 (1 − cos(π/128)) = 0.16 px > 0.1.
+        s.width = 1920;
+        s.height = 1080;
+        s.camera.position = Vec3::new(0.0, 0.0, 1.0 / (20f32.to_radians().sin()));
+        s.camera.target = Vec3::ZERO;
+        s.camera.vfov_deg = 40.0;
+        s.spheres.truncate(1);
+        s.spheres[0].center = Vec3::ZERO;
+        s.spheres[0].radius = 1.0;
+        assert_eq!(tessellation_for(&s), (SEGMENTS, RINGS));
+        s.camera.position = Vec3::new(0.0, 0.0, 0.5);
+        assert_eq!(tessellation_for(&s), (SEGMENTS, RINGS), "camera inside");
+    }
 
     #[test]
     fn uv_sphere_is_a_unit_sphere_with_lumos_uvs_and_outward_winding() {

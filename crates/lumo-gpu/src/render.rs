@@ -238,7 +238,8 @@ pub fn render_mc(
     opts: &McOptions,
     seed: u32,
 ) -> Result<Image, GpuError> {
-    render_mc_with_mesh(ctx, scene, env, opts, seed, mesh::SEGMENTS, mesh::RINGS)
+    let (segments, rings) = mesh::tessellation_for(scene);
+    render_mc_with_mesh(ctx, scene, env, opts, seed, segments, rings)
 }
 
 /// [`render_mc`] with a chosen tessellation (`segments` around, `rings` pole to pole).

@@ -703,6 +703,9 @@ pub struct Renderer {
     frames: u32,
     /// Which of `targets.means` holds the latest mean.
     current: usize,
+    tessellation: (u32, u32),
+    /// Built by [`Renderer::with_mesh`]: keep its tessellation.
+    fixed_mesh: bool,
 }
 
 impl Renderer {
@@ -713,7 +716,8 @@ impl Renderer {
         env: &GpuEnvironment,
         opts: RenderOptions,
     ) -> Result<Renderer, GpuError> {
-        Self::build(ctx, scene, env, opts, false, mesh::SEGMENTS, mesh::RINGS)
+        let (segments, rings) = mesh::tessellation_for(scene);
+        Self::build(ctx, scene, env, opts, false, segments, rings)
     }
 
     /// A renderer whose shading pass also counts fragment-shader invocations
@@ -725,7 +729,8 @@ impl Renderer {
         env: &GpuEnvironment,
         opts: RenderOptions,
     ) -> Result<Renderer, GpuError> {
-        Self::build(ctx, scene, env, opts, true, mesh::SEGMENTS, mesh::RINGS)
+        let (segments, rings) = mesh::tessellation_for(scene);
+        Self::build(ctx, scene, env, opts, true, segments, rings)
     }
 
     /// [`Renderer::new`] with a chosen tessellation (`segments` around, `rings` pole to pole).
@@ -737,7 +742,17 @@ impl Renderer {
         segments: u32,
         rings: u32,
     ) -> Result<Renderer, GpuError> {
-        Self::build(ctx, scene, env, opts, false, segments, rings)
+        let mut r = Self::build(ctx, scene, env, opts, false, segments, rings)?;
+        r.fixed_mesh = true;
+        Ok(r)
+    }
+
+    fn set_mesh(&mut self, ctx: &GpuContext, segments: u32, rings: u32) {
+        let (v, i, n) = mesh_buffers(ctx, segments, rings);
+        self.vertices = v;
+        self.indices = i;
+        self.index_count = n;
+        self.tessellation = (segments, rings);
     }
 
     fn build(
@@ -750,19 +765,8 @@ impl Renderer {
         rings: u32,
     ) -> Result<Renderer, GpuError> {
         check(scene)?;
-        let device = &ctx.device;
         let pipelines = Pipelines::new(ctx, count_invocations)?;
-        let sphere = SphereMesh::uv_sphere(segments, rings);
-        let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("lumo sphere vertices"),
-            contents: bytemuck::cast_slice(&sphere.vertices),
-            usage: wgpu::BufferUsages::VERTEX,
-        });
-        let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("lumo sphere indices"),
-            contents: bytemuck::cast_slice(&sphere.indices),
-            usage: wgpu::BufferUsages::INDEX,
-        });
+        let (vertices, indices, index_count) = mesh_buffers(ctx, segments, rings);
         let env = EnvParts::of(env);
         let data = scene_data(ctx, &pipelines, scene, &env, &opts);
         let targets = targets(ctx, &pipelines, scene.width as u32, scene.height as u32);
@@ -775,11 +779,13 @@ impl Renderer {
             env,
             vertices,
             indices,
-            index_count: sphere.indices.len() as u32,
+            index_count,
             targets,
             queries,
             frames: 0,
             current: 0,
+            tessellation: (segments, rings),
+            fixed_mesh: false,
         })
     }
 
@@ -787,6 +793,10 @@ impl Renderer {
     pub fn set_scene(&mut self, ctx: &GpuContext, scene: &Scene) -> Result<(), GpuError> {
         check(scene)?;
         self.scene = scene.clone();
+        let (segments, rings) = mesh::tessellation_for(scene);
+        if (segments, rings) != self.tessellation && !self.fixed_mesh {
+            self.set_mesh(ctx, segments, rings);
+        }
         let (w, h) = (scene.width as u32, scene.height as u32);
         if (w, h) != (self.targets.width, self.targets.height) {
             self.targets = targets(ctx, &self.pipelines, w, h);
@@ -1164,6 +1174,22 @@ impl Renderer {
         }
         Ok(pixels)
     }
+}
+
+/// Vertex and index buffers of a UV sphere, and its index count.
+fn mesh_buffers(ctx: &GpuContext, segments: u32, rings: u32) -> (wgpu::Buffer, wgpu::Buffer, u32) {
+    let sphere = SphereMesh::uv_sphere(segments, rings);
+    let vertices = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("lumo sphere vertices"),
+        contents: bytemuck::cast_slice(&sphere.vertices),
+        usage: wgpu::BufferUsages::VERTEX,
+    });
+    let indices = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("lumo sphere indices"),
+        contents: bytemuck::cast_slice(&sphere.indices),
+        usage: wgpu::BufferUsages::INDEX,
+    });
+    (vertices, indices, sphere.indices.len() as u32)
 }
 
 fn check(scene: &Scene) -> Result<(), GpuError> {

@@ -1,0 +1,182 @@
+//! Progressive accumulation (lumo_gpu::renderer): frame 0 is the one-frame
+//! mc image; the running mean of frames with new rotations and sub-pixel
+//! positions converges to lumo-cpu's reference render.
+
+use lumo_core::camera::Camera;
+use lumo_core::environment::builtin::builtin_image;
+use lumo_core::environment::Environment;
+use lumo_core::estimate::mc::McOptions;
+use lumo_core::estimate::Mode;
+use lumo_core::glam::Vec3;
+use lumo_core::image::Image;
+use lumo_core::material::Preset;
+use lumo_core::scene::{EnvironmentSpec, Scene, Sphere};
+use lumo_cpu::RenderSettings;
+use lumo_gpu::environment::GpuEnvironment;
+use lumo_gpu::render::{render_mc, render_progressive};
+use lumo_gpu::renderer::{frame_jitter, RenderOptions, Renderer};
+use lumo_gpu::{DevicePreference, GpuContext};
+
+fn context() -> GpuContext {
+    GpuContext::new(DevicePreference::Auto).expect("a GPU device (lavapipe in CI)")
+}
+
+fn three_spheres(width: usize, height: usize) -> Scene {
+    let mut s = Scene::spheres();
+    s.width = width;
+    s.height = height;
+    s.camera = Camera {
+        position: Vec3::new(0.0, 0.0, 4.0),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        vfov_deg: 40.0,
+    };
+    s.environment = EnvironmentSpec::default();
+    s.materials = vec![
+        ("red".into(), Preset::RedPlastic.material(0.5)),
+        ("gold".into(), Preset::Gold.material(0.3)),
+        ("silver".into(), Preset::Silver.material(0.5)),
+    ];
+    s.spheres = vec![
+        Sphere {
+            center: Vec3::new(-0.75, 0.35, 0.0),
+            radius: 0.55,
+            material: 0,
+        },
+        Sphere {
+            center: Vec3::new(0.7, 0.45, 0.2),
+            radius: 0.5,
+            material: 1,
+        },
+        Sphere {
+            center: Vec3::new(0.05, -0.55, -0.2),
+            radius: 0.6,
+            material: 2,
+        },
+    ];
+    s
+}
+
+fn mc(n: u32) -> McOptions {
+    McOptions {
+        diffuse_samples: n,
+        specular_samples: n,
+        filtered: false,
+        ..McOptions::default()
+    }
+}
+
+/// Pixels whose whole 3×3 neighbourhood's pixel footprints lie on one
+/// sphere (corner rays all hit the same sphere), away from silhouettes where
+/// rasterised and ray-traced coverage differ.
+fn interior(scene: &Scene) -> Vec<usize> {
+    let rays = scene.camera.rays(scene.width, scene.height);
+    let hit = |x: f32, y: f32| scene.intersect(rays.origin(), rays.direction(x, y)).map(|h| h.material);
+    let mut out = Vec::new();
+    for y in 1..scene.height - 1 {
+        for x in 1..scene.width - 1 {
+            let (x0, y0) = (x as f32 - 1.0, y as f32 - 1.0);
+            let c = hit(x0, y0);
+            if c.is_some()
+                && [(3.0, 0.0), (0.0, 3.0), (3.0, 3.0)]
+                    .iter()
+                    .all(|&(dx, dy)| hit(x0 + dx, y0 + dy) == c)
+            {
+                out.push(y * scene.width + x);
+            }
+        }
+    }
+    out
+}
+
+/// Relative RMS difference over `pixels`: √(Σ|a − b|² / Σ|b|²).
+fn rel_rmse(a: &Image, b: &Image, pixels: &[usize]) -> f64 {
+    let (mut num, mut den) = (0.0f64, 0.0f64);
+    for &i in pixels {
+        num += (a.pixels[i] - b.pixels[i]).length_squared() as f64;
+        den += b.pixels[i].length_squared() as f64;
+    }
+    (num / den).sqrt()
+}
+
+#[test]
+fn jitter_is_stratified_and_starts_at_the_centre() {
+    assert_eq!(frame_jitter(0), [0.0, 0.0]);
+    // 16 frames cover the 4×4 strata of the pixel once each (Halton (2, 3)
+    // is a (0, 2)-sequence in base 2 only for its first coordinate; here the
+    // 2×… strata of x and the 3-strata of y).
+    let mut x_strata = [0u32; 16];
+    let mut y_strata = [0u32; 9];
+    for k in 0..16 {
+        let [x, y] = frame_jitter(k);
+        assert!((-0.5..0.5).contains(&x) && (-0.5..0.5).contains(&y), "{k}: {x}, {y}");
+        x_strata[((x + 0.5) * 16.0) as usize] += 1;
+    }
+    for k in 0..9 {
+        let [_, y] = frame_jitter(k);
+        y_strata[((y + 0.5) * 9.0) as usize] += 1;
+    }
+    assert!(x_strata.iter().all(|&n| n == 1), "{x_strata:?}");
+    assert!(y_strata.iter().all(|&n| n == 1), "{y_strata:?}");
+}
+
+#[test]
+fn first_progressive_frame_is_the_mc_frame_and_reset_restarts() {
+    let ctx = context();
+    let env = Environment::from_equirect(builtin_image("sky").unwrap(), 0.0, 1.0);
+    let genv = GpuEnvironment::upload(&ctx, &env);
+    let s = three_spheres(96, 72);
+    let single = render_mc(&ctx, &s, &genv, &mc(8), 5).unwrap();
+    let opts = RenderOptions {
+        mc: mc(8),
+        progressive: true,
+        prepass: true,
+        seed: 5,
+    };
+    let mut r = Renderer::new(&ctx, &s, &genv, opts).unwrap();
+    r.render_frame(&ctx);
+    assert_eq!(r.read_image(&ctx).unwrap().pixels, single.pixels);
+    r.render_frame(&ctx);
+    r.render_frame(&ctx);
+    assert_eq!((r.frames(), r.samples_per_pixel()), (3, 48));
+    assert_ne!(r.read_image(&ctx).unwrap().pixels, single.pixels);
+    r.reset();
+    r.render_frame(&ctx);
+    assert_eq!(r.read_image(&ctx).unwrap().pixels, single.pixels, "after reset");
+}
+
+#[test]
+fn progressive_frames_converge_to_the_cpu_reference() {
+    let ctx = context();
+    // The axes map: smooth, so unfiltered uniform/GGX sampling converges at
+    // the Monte Carlo rate without the sun's fireflies.
+    let env = Environment::from_equirect(builtin_image("axes").unwrap(), 0.0, 1.0);
+    let genv = GpuEnvironment::upload(&ctx, &env);
+    let s = three_spheres(96, 72);
+    let settings = RenderSettings {
+        mode: Mode::Reference,
+        reference_spp: 2048,
+        seed: 11,
+        ..RenderSettings::default()
+    };
+    let reference = lumo_cpu::render(&s, &env, &settings, &|_| {});
+    let pixels = interior(&s);
+    assert!(pixels.len() > 1000, "{} interior pixels", pixels.len());
+    let mut errors = Vec::new();
+    for frames in [1u32, 4, 16, 64] {
+        let img = render_progressive(&ctx, &s, &genv, &mc(8), 3, frames, true).unwrap();
+        let e = rel_rmse(&img, &reference, &pixels);
+        eprintln!(
+            "{frames:>3} frames × 8+8 spp: relative RMSE {:.4} vs the CPU reference",
+            e
+        );
+        errors.push(e);
+    }
+    // Monte Carlo: 16× the samples → ¼ the error; allow 0.6 per 4× step
+    // (noise of the reference itself and f16/cube-vs-equirect differences
+    // make a floor). The end point: within 2 % of the reference (lavapipe: 1.1 %).
+    for w in errors.windows(2) {
+        assert!(w[1] < 0.75 * w[0], "error did not fall: {errors:?}");
+    }
+    assert!(errors[3] < 0.02, "64 frames: {errors:?}");
+}
