@@ -11,9 +11,14 @@
 //! a GPU, the dominant vertex cost on lavapipe, where 128×64 would do below
 //! 512² (0.15 px at R = 256 px).
 //!
-//! [`tessellation_for`] picks the coarsest power-of-two tessellation whose
-//! chord error stays under [`MAX_FACET_PX`] for the largest sphere on
-//! screen (the renderer's default), [`SEGMENTS`] × [`RINGS`] at most.
+//! The renderer scales the mesh by [`circumscribe_scale`] so that it
+//! encloses the sphere, and its fragment shader intersects each pixel's ray
+//! with the true sphere (discarding misses): silhouettes and normals are
+//! exact at any tessellation. What the tessellation still decides is the
+//! depth used by the depth test, so where two spheres intersect the seam
+//! may move by about the chord sag; [`tessellation_for`] picks the coarsest
+//! power-of-two tessellation whose sag stays under [`MAX_FACET_PX`] for the
+//! largest sphere on screen, [`SEGMENTS`] × [`RINGS`] at most.
 //!
 //! UVs follow lumo-core's `Sphere::uv`: u = 0.5 + atan2(n.x, n.z)/(2π),
 //! v = acos(n.y)/π. The seam (u = 0 = 1, at −Z) has duplicated vertices so
@@ -138,6 +143,21 @@ pub fn tessellation_for(scene: &Scene) -> (u32, u32) {
     (n, n / 2)
 }
 
+/// The scale that makes the unit UV sphere of `segments` × `rings`
+/// circumscribe the unit sphere: each triangle lies in a cell spanning
+/// 2π/segments in longitude and π/rings in latitude, whose vertices are on
+/// the sphere; the plane through them comes closest to the centre at the
+/// cell's middle, at distance ≥ cos(π/segments)·cos(π/(2·rings)) (the two
+/// half-angles' chords in turn). Dividing by it puts every triangle on or
+/// outside the sphere, so rasterisation covers every pixel the sphere
+/// covers (tests below check each triangle's distance).
+pub fn circumscribe_scale(segments: u32, rings: u32) -> f32 {
+    let pi = std::f64::consts::PI;
+    let c = (pi / segments as f64).cos() * (pi / (2.0 * rings as f64)).cos();
+    // A hair more for f32 rounding of vertices and rasterisation.
+    (1.0 / c * (1.0 + 1e-5)) as f32
+}
+
 pub fn instances(scene: &Scene) -> Vec<SphereInstance> {
     scene
         .spheres
@@ -154,6 +174,40 @@ pub fn instances(scene: &Scene) -> Vec<SphereInstance> {
 mod tests {
     use super::*;
     use lumo_core::glam::Vec3;
+
+    /// Distance from the origin to the closest point of triangle abc.
+    fn closest_distance(a: Vec3, b: Vec3, c: Vec3) -> f32 {
+        // Sample the triangle densely (barycentric grid): the minimum over a
+        // fine grid bounds the true minimum within the grid spacing.
+        let mut best = f32::INFINITY;
+        let n = 24;
+        for i in 0..=n {
+            for j in 0..=n - i {
+                let (u, v) = (i as f32 / n as f32, j as f32 / n as f32);
+                best = best.min((a + (b - a) * u + (c - a) * v).length());
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn scaled_mesh_circumscribes_the_sphere() {
+        for (seg, rings) in [(16, 8), (32, 16), (64, 32), (256, 128)] {
+            let m = SphereMesh::uv_sphere(seg, rings);
+            let k = circumscribe_scale(seg, rings);
+            let v = |i: u32| Vec3::from_array(m.vertices[i as usize].position) * k;
+            let mut worst = f32::INFINITY;
+            for t in m.indices.chunks_exact(3) {
+                worst = worst.min(closest_distance(v(t[0]), v(t[1]), v(t[2])));
+            }
+            assert!(worst >= 1.0, "{seg}x{rings}: a triangle comes to {worst}");
+            // And not wastefully far out: within 1.5× the cell's sag.
+            assert!(
+                worst < 1.0 + 1.5 * (k - 1.0),
+                "{seg}x{rings}: closest {worst}, scale {k}"
+            );
+        }
+    }
 
     #[test]
     fn tessellation_follows_the_projected_size() {

@@ -14,12 +14,15 @@
 //! - masks (constant, stripes, checker, gradient and images) are evaluated
 //!   per fragment at `Sphere::uv` of the renormalised normal (the same
 //!   fast atan2/acos twins; image masks bilinear as `MaskImage::bilinear`);
+//! - punctual lights are shaded at the exact sphere point under each
+//!   fragment, as lumo-cpu (estimate::punctual, unoccluded like the IBL);
 //! - thin-lens depth of field is a CPU feature (refused here).
 
 use crate::environment::GpuEnvironment;
 use crate::mesh;
 use crate::renderer::{RenderOptions, Renderer};
 use crate::shaders::{self, Module};
+use crate::types::GpuLight;
 use crate::{GpuContext, GpuError, GpuSurfacePoint};
 use bytemuck::{Pod, Zeroable};
 use lumo_core::estimate::mc::McOptions;
@@ -64,7 +67,9 @@ pub struct RenderGlobals {
     /// Sub-pixel offset of this frame's sample from the pixel centre.
     pub jitter: [f32; 2],
     pub acc_weight: f32,
-    pub _pad1: [u32; 3],
+    pub light_count: u32,
+    pub mesh_scale: f32,
+    pub _pad1: u32,
 }
 
 /// The pinhole camera's view-projection (wgpu clip space, depth in [0, 1]):
@@ -125,7 +130,9 @@ pub fn globals(
         _pad0: 0,
         jitter: [0.0; 2],
         acc_weight: 1.0,
-        _pad1: [0; 3],
+        light_count: scene.lights.len() as u32,
+        mesh_scale: 1.0,
+        _pad1: 0,
     }
 }
 
@@ -205,11 +212,17 @@ pub fn material_data(scene: &Scene) -> (Vec<GpuSurfacePoint>, Vec<GpuMaterialMas
     (mats, masks, texels)
 }
 
+/// The lights' storage buffer contents (at least one element).
+pub fn light_data(scene: &Scene) -> Vec<GpuLight> {
+    let mut v: Vec<GpuLight> = scene.lights.iter().map(GpuLight::from).collect();
+    if v.is_empty() {
+        v.push(GpuLight::zeroed());
+    }
+    v
+}
+
 /// Why the GPU renderer cannot draw a scene, if it cannot.
 pub fn unsupported(scene: &Scene) -> Option<String> {
-    if !scene.lights.is_empty() {
-        return Some("punctual lights are not yet supported by the GPU renderer".into());
-    }
     if scene.lens.is_some() {
         return Some("depth of field is a CPU renderer feature (use --device cpu)".into());
     }

@@ -2,9 +2,15 @@
 //!
 //! A frame is up to three passes (the lecture's "things we used"):
 //! 1. **Depth pre-pass** (`RenderOptions::prepass`): the spheres, sorted
-//!    front to back, into the depth buffer only — no fragment shader, so
-//!    the pass costs rasterisation alone, and sorting makes the depth test
-//!    reject most occluded triangles before they write.
+//!    front to back, into the depth buffer only — the fragment stage is
+//!    just the ray-sphere coverage test (`sphere_depth_fs`), and sorting
+//!    makes the depth test reject most occluded fragments early.
+//!
+//! The sphere meshes circumscribe the spheres (mesh::circumscribe_scale);
+//! each fragment intersects its pixel's camera ray with the true sphere and
+//! discards a miss, so coverage, hit points and normals are lumo-cpu's
+//! ray-traced ones and the tessellation only bounds the depth error at
+//! sphere-sphere intersections.
 //! 2. **Shading**: the spheres with the mc estimator of
 //!    shaders/render/mc.wgsl. After a pre-pass the depth compare is Equal
 //!    with no depth writes, and `sphere_fs` carries
@@ -239,6 +245,7 @@ impl Pipelines {
                 storage_entry(3, true),
                 storage_entry(4, true),
                 storage_entry(5, true),
+                storage_entry(6, true),
             ],
         });
         let counts_layout = count_invocations.then(|| {
@@ -313,11 +320,13 @@ impl Pipelines {
                     primitive: sphere_primitive,
                     depth_stencil: depth_state,
                     multisample: Default::default(),
-                    fragment: shaded.then(|| wgpu::FragmentState {
+                    // The pre-pass's fragment stage writes no colour: only
+                    // the ray-sphere coverage test (sphere_depth_fs).
+                    fragment: Some(wgpu::FragmentState {
                         module,
-                        entry_point: Some("sphere_fs"),
+                        entry_point: Some(if shaded { "sphere_fs" } else { "sphere_depth_fs" }),
                         compilation_options: Default::default(),
-                        targets: &color_target,
+                        targets: if shaded { &color_target } else { &[] },
                     }),
                     multiview_mask: None,
                     cache: None,
@@ -462,6 +471,7 @@ fn scene_data(
     let materials = storage("lumo render materials", bytemuck::cast_slice(&mats));
     let masks = storage("lumo render masks", bytemuck::cast_slice(&masks));
     let texels = storage("lumo render mask texels", bytemuck::cast_slice(&texels));
+    let lights = storage("lumo render lights", bytemuck::cast_slice(&render::light_data(scene)));
     let inst = mesh::instances(scene);
     let sorted = front_to_back(scene, &inst);
     let vertex = |label: &str, inst: &[SphereInstance]| {
@@ -504,6 +514,10 @@ fn scene_data(
             wgpu::BindGroupEntry {
                 binding: 5,
                 resource: texels.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 6,
+                resource: lights.as_entire_binding(),
             },
         ],
     });
@@ -866,6 +880,7 @@ impl Renderer {
         let device = &ctx.device;
         let k = if self.opts.progressive { self.frames } else { 0 };
         let mut g = self.data.base;
+        g.mesh_scale = mesh::circumscribe_scale(self.tessellation.0, self.tessellation.1);
         g.seed = frame_seed(self.opts.seed, k);
         g.jitter = if self.opts.progressive {
             frame_jitter(k)

@@ -34,6 +34,13 @@ struct Globals {
     jitter: vec2<f32>,
     // Weight of this frame in the running mean, 1/(k + 1) for frame k.
     acc_weight: f32,
+    // Punctual lights in `lights` (the buffer holds at least one element).
+    light_count: u32,
+    // Scale of the unit UV-sphere mesh that makes it circumscribe the
+    // sphere (mesh::circumscribe_scale): every pixel the sphere covers is
+    // rasterised, and the fragment shader decides coverage by ray.
+    mesh_scale: f32,
+    _pad4: u32,
 }
 
 // Rotation dimension ids, as lumo-cpu's.
@@ -48,6 +55,8 @@ const DIM_SPECULAR: u32 = 2u;
 // Image masks: per image a header (width, height as u32 bits) then its
 // values row by row; MaterialMasks' *_param holds the header's index.
 @group(0) @binding(5) var<storage, read> mask_texels: array<f32>;
+// The scene's punctual lights (light.wgsl), host twin lumo_gpu::GpuLight.
+@group(0) @binding(6) var<storage, read> lights: array<Light>;
 
 // A material's masks (lumo-core's Mask, procedural kinds only) and the
 // unmasked values they scale; host twin lumo_gpu::render::GpuMaterialMasks.
@@ -206,6 +215,7 @@ struct SphereOut {
     @location(1) normal: vec3<f32>,
     @location(2) uv: vec2<f32>,
     @location(3) @interpolate(flat) material: u32,
+    @location(4) @interpolate(flat) center_radius: vec4<f32>,
 }
 
 @vertex
@@ -215,13 +225,64 @@ fn sphere_vs(
     @location(2) center_radius: vec4<f32>,
     @location(3) material: u32,
 ) -> SphereOut {
-    let world = center_radius.xyz + position * center_radius.w;
+    let world = center_radius.xyz + position * (center_radius.w * globals.mesh_scale);
     var clip = globals.view_proj * vec4<f32>(world, 1.0);
-    // The frame's sub-pixel jitter as a clip-space translation (NDC spans
-    // 2/W per pixel, y up), the same offset the background ray gets.
-    clip.x += globals.jitter.x * (2.0 / globals.width) * clip.w;
-    clip.y -= globals.jitter.y * (2.0 / globals.height) * clip.w;
-    return SphereOut(clip, world, position, uv, material);
+    // The frame's sample sits at pixel centre + jitter. Moving the image by
+    // −jitter (NDC spans 2/W per pixel, y up) brings what the ray through
+    // centre + jitter sees onto the pixel centre, where the rasteriser
+    // samples; the fragment and background shaders cast that same ray.
+    clip.x -= globals.jitter.x * (2.0 / globals.width) * clip.w;
+    clip.y += globals.jitter.y * (2.0 / globals.height) * clip.w;
+    return SphereOut(clip, world, position, uv, material, center_radius);
+}
+
+struct SphereHit {
+    valid: bool,
+    p: vec3<f32>,
+}
+
+// The nearest hit of the ray o + t d (d unit) on a sphere, as lumo-core's
+// Sphere::intersect (discriminant from the closest-approach distance, the
+// stable quadratic roots); invalid where the ray misses — the circumscribed
+// mesh's margin around the silhouette, discarded like lumo-cpu's miss.
+fn render_sphere_hit(o: vec3<f32>, d: vec3<f32>, center: vec3<f32>, radius: f32) -> SphereHit {
+    let oc = o - center;
+    let b = dot(oc, d);
+    let perp = oc - b * d;
+    let disc = radius * radius - dot(perp, perp);
+    if disc < 0.0 {
+        return SphereHit(false, vec3<f32>(0.0));
+    }
+    let sq = sqrt(disc);
+    let q = select(-b + sq, -b - sq, b > 0.0);
+    let c = dot(oc, oc) - radius * radius;
+    var t0 = q;
+    var t1 = select(0.0, c / q, q != 0.0);
+    if t0 > t1 {
+        let t = t0;
+        t0 = t1;
+        t1 = t;
+    }
+    if t1 <= 1e-4 {
+        return SphereHit(false, vec3<f32>(0.0));
+    }
+    let t = select(t1, t0, t0 > 1e-4);
+    return SphereHit(true, o + d * t);
+}
+
+// The pixel's ray against the fragment's sphere (jittered as the geometry).
+fn render_fragment_hit(in: SphereOut) -> SphereHit {
+    let d = render_camera_direction(in.clip.xy + globals.jitter);
+    return render_sphere_hit(globals.cam_pos, d, in.center_radius.xyz, in.center_radius.w);
+}
+
+// The depth pre-pass's fragment stage: only the coverage decision, so that
+// depth is written exactly where the shading pass will shade.
+@fragment
+fn sphere_depth_fs(in: SphereOut) {
+    if !render_fragment_hit(in).valid {
+        discard;
+    }
 }
 
 // The mc estimate at one surface point (lumo-core's estimate::mc::shade).
@@ -265,11 +326,28 @@ fn render_mc_shade(sp: SurfacePoint, sf: ShadingFrame, px: vec2<u32>) -> vec3<f3
 // invocation counter at the marker line.
 @fragment
 fn sphere_fs(in: SphereOut) -> @location(0) vec4<f32> {
+    // The pixel's camera ray against the true sphere (lumo-core's
+    // Sphere::intersect): the circumscribed mesh only proposes pixels and
+    // depth; coverage, hit point and normal are lumo-cpu's ray-traced ones,
+    // so silhouettes match the CPU's exactly and the shading has no facets.
+    // (Interpolated mesh normals were off by up to (1 − cos(π/segments))·tan θ
+    // rad, 6·10⁻³ of a directional light's peak on a 64-segment sphere at
+    // n·v = 0.3, tests/lights.rs.)
+    let hit = render_fragment_hit(in);
+    if !hit.valid {
+        discard;
+    }
     // @count-invocation
-    let n = normalize(in.normal);
-    let wo = normalize(globals.cam_pos - in.world);
+    let p = hit.p;
+    let n = normalize((p - in.center_radius.xyz) / in.center_radius.w);
+    let wo = normalize(globals.cam_pos - p);
     let sf = estimate_shading_frame(n, wo);
     let sp = render_material_at(in.material, n);
     let px = vec2<u32>(in.clip.xy);
-    return vec4<f32>(render_mc_shade(sp, sf, px), 1.0);
+    var c = render_mc_shade(sp, sf, px);
+    // estimate::punctual, light 0 first as in Rust.
+    for (var i = 0u; i < globals.light_count; i++) {
+        c += estimate_punctual_one(lights[i], sp, sf, p);
+    }
+    return vec4<f32>(c, 1.0);
 }

@@ -1,0 +1,85 @@
+//! `lumo render --device gpu` as a user runs it, against `--device cpu` on
+//! the same scene: the whole image (silhouettes and background included),
+//! since progressive GPU frames box-filter the pixel with new sub-pixel
+//! positions as lumo-cpu's stratified sub-pixel samples do.
+
+use lumo_core::metrics::compare;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn lumo(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_lumo"))
+        .args(args)
+        .current_dir(dir)
+        .env("XDG_RUNTIME_DIR", "/tmp")
+        .output()
+        .expect("run lumo")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("gpu-{name}"));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn ok(o: &Output) {
+    assert!(
+        o.status.success(),
+        "lumo failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+#[test]
+fn gpu_progressive_render_matches_the_cpu_reference() {
+    let d = scratch("vs-cpu");
+    let size = ["--width", "128", "--height", "128"];
+    let mut cpu = vec![
+        "render",
+        "--env",
+        "axes",
+        "--mode",
+        "reference",
+        "--spp",
+        "1024",
+        "-o",
+        "cpu.exr",
+        "-q",
+    ];
+    cpu.extend(size);
+    ok(&lumo(&d, &cpu));
+    let mut gpu = vec![
+        "render", "--env", "axes", "--device", "gpu", "--frames", "64", "--spp", "8", "-o", "gpu.exr",
+    ];
+    gpu.extend(size);
+    let o = lumo(&d, &gpu);
+    ok(&o);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("rendering on"), "names the adapter: {err}");
+    assert!(err.contains("64 progressive frames"), "{err}");
+    let c = lumo_io::exr::read_exr(&d.join("cpu.exr")).unwrap();
+    let g = lumo_io::exr::read_exr(&d.join("gpu.exr")).unwrap();
+    let e = compare(&g, &c).unwrap();
+    eprintln!("GPU 64 frames × 8+8 vs CPU reference 1024 spp, spheres 128²: {e:?}");
+    // Measured on lavapipe: relative RMSE 1.4 %, bias −0.01 %. The floor is
+    // the 64-sphere grid's 1024 samples per pixel on each side (≈1 % each
+    // on this smooth map) and the half-float cube vs the bilinear equirect
+    // (≈0.2 %).
+    assert!(e.relative_rmse < 0.03, "{e:?}");
+    assert!(e.mean_bias.abs() < 0.005, "{e:?}");
+}
+
+#[test]
+fn gpu_only_options_need_the_gpu() {
+    let d = scratch("flags");
+    let o = lumo(&d, &["render", "--frames", "4", "-o", "x.png"]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("--device gpu"), "{err}");
+    let o = lumo(&d, &["render", "--device", "gpu", "--frames", "0", "-o", "x.png"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--frames 0"));
+    assert!(!d.join("x.png").exists());
+}
