@@ -8,6 +8,7 @@ use lumo_core::estimate::mc::{self, McOptions};
 use lumo_core::estimate::{coat_mirror, ShadingFrame};
 use lumo_core::glam::{Vec2, Vec3};
 use lumo_core::image::Image;
+use lumo_core::mask::{Mask, MaskImage};
 use lumo_core::material::{Material, Preset};
 use lumo_core::sampling::pixel_rotation;
 use lumo_core::scene::{EnvironmentSpec, Scene, Sphere};
@@ -316,6 +317,24 @@ fn masks_and_layers_match_lumo_core() {
     let mut s = Scene::layered();
     s.width = 144;
     s.height = 96;
+    // Image masks too (uploaded as texels, bilinear as MaskImage::bilinear):
+    // a smooth pattern with odd sizes, so wrap-around in u and clamping in v
+    // are exercised, on copper's roughness and on the white layer's opacity.
+    let image = |w: usize, h: usize, phase: f32| {
+        let values = (0..w * h)
+            .map(|i| {
+                let (x, y) = ((i % w) as f32 / w as f32, (i / w) as f32 / h as f32);
+                0.5 + 0.5 * (std::f32::consts::TAU * (2.0 * x + phase)).sin() * (3.0 * y).cos()
+            })
+            .collect();
+        Mask::Image(std::sync::Arc::new(MaskImage {
+            width: w,
+            height: h,
+            values,
+        }))
+    };
+    s.materials[0].1.roughness_mask = Some(image(37, 19, 0.1));
+    s.materials[4].1.clearcoat_mask = Some(image(23, 11, 0.6));
     let hit = hits(&s);
     let opts = McOptions::default();
     let env = environment("axes");
