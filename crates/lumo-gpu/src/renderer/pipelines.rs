@@ -1,0 +1,293 @@
+//! The renderer's pipelines and bind-group layouts, built once per
+//! [`super::Renderer`]: background, depth pre-pass, shading with and
+//! without the pre-pass, accumulation.
+
+use super::resources::COLOR_FORMAT;
+use super::resources::DEPTH_FORMAT;
+use crate::mesh::{SphereInstance, SphereVertex};
+use crate::render;
+use crate::{GpuContext, GpuError};
+
+/// The shading shader: render/mc.wgsl with the optional forced early depth
+/// test and the optional per-pixel invocation counter (group 1).
+pub fn shading_shader_source(early_depth_test: bool, count_invocations: bool) -> String {
+    let mut s = render::mc_shader_source();
+    if early_depth_test {
+        s = s.replace(
+            "@fragment\nfn sphere_fs(",
+            "@fragment @early_depth_test(force)\nfn sphere_fs(",
+        );
+    }
+    if count_invocations {
+        s = s.replace(
+            "    // @count-invocation\n",
+            "    atomicAdd(&invocation_counts[u32(in.clip.y) * u32(globals.width) + u32(in.clip.x)], 1u);\n",
+        );
+        s.push_str("\n@group(1) @binding(0) var<storage, read_write> invocation_counts: array<atomic<u32>>;\n");
+    }
+    s
+}
+
+fn accumulate_source() -> &'static str {
+    include_str!("../../shaders/render/accumulate.wgsl")
+}
+
+pub(super) struct Pipelines {
+    pub(super) globals_layout: wgpu::BindGroupLayout,
+    pub(super) accumulate_layout: wgpu::BindGroupLayout,
+    pub(super) background: wgpu::RenderPipeline,
+    pub(super) depth_only: wgpu::RenderPipeline,
+    pub(super) shade_less: wgpu::RenderPipeline,
+    pub(super) shade_equal: wgpu::RenderPipeline,
+    pub(super) accumulate: wgpu::RenderPipeline,
+    pub(super) counts_layout: Option<wgpu::BindGroupLayout>,
+}
+
+pub(super) fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+pub(super) fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+pub(super) fn texture_2d_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: false },
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
+impl Pipelines {
+    pub(super) fn new(ctx: &GpuContext, count_invocations: bool) -> Result<Pipelines, GpuError> {
+        let device = &ctx.device;
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let early = ctx.features.early_depth_test;
+        let shade_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("lumo shading"),
+            source: wgpu::ShaderSource::Wgsl(shading_shader_source(early, count_invocations).into()),
+        });
+        // The pre-pass and the no-pre-pass pipeline use the plain module:
+        // forcing the early test there would change nothing (no side
+        // effects) or, with the counter, hide the overdraw being measured.
+        let plain_module = if early || count_invocations {
+            device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("lumo shading (plain)"),
+                source: wgpu::ShaderSource::Wgsl(shading_shader_source(false, count_invocations).into()),
+            })
+        } else {
+            shade_module.clone()
+        };
+        let acc_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("lumo accumulate"),
+            source: wgpu::ShaderSource::Wgsl(accumulate_source().into()),
+        });
+        let globals_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("lumo render"),
+            entries: &[
+                uniform_entry(0, wgpu::ShaderStages::VERTEX_FRAGMENT),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::Cube,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+                storage_entry(3, true),
+                storage_entry(4, true),
+                storage_entry(5, true),
+                storage_entry(6, true),
+            ],
+        });
+        let counts_layout = count_invocations.then(|| {
+            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("lumo invocation counts"),
+                entries: &[storage_entry(0, false)],
+            })
+        });
+        let accumulate_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("lumo accumulate"),
+            entries: &[
+                uniform_entry(0, wgpu::ShaderStages::FRAGMENT),
+                texture_2d_entry(1),
+                texture_2d_entry(2),
+            ],
+        });
+        let layouts: Vec<Option<&wgpu::BindGroupLayout>> = match &counts_layout {
+            Some(c) => vec![Some(&globals_layout), Some(c)],
+            None => vec![Some(&globals_layout)],
+        };
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("lumo render"),
+            bind_group_layouts: &layouts,
+            immediate_size: 0,
+        });
+        let acc_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("lumo accumulate"),
+            bind_group_layouts: &[Some(&accumulate_layout)],
+            immediate_size: 0,
+        });
+        let color_target = [Some(wgpu::ColorTargetState {
+            format: COLOR_FORMAT,
+            blend: None,
+            write_mask: wgpu::ColorWrites::ALL,
+        })];
+        let depth = |write: bool, compare: wgpu::CompareFunction| {
+            Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(write),
+                depth_compare: Some(compare),
+                stencil: Default::default(),
+                bias: Default::default(),
+            })
+        };
+        let vertex_layouts = [
+            Some(wgpu::VertexBufferLayout {
+                array_stride: std::mem::size_of::<SphereVertex>() as u64,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x2],
+            }),
+            Some(wgpu::VertexBufferLayout {
+                array_stride: std::mem::size_of::<SphereInstance>() as u64,
+                step_mode: wgpu::VertexStepMode::Instance,
+                attributes: &wgpu::vertex_attr_array![2 => Float32x4, 3 => Uint32],
+            }),
+        ];
+        let sphere_primitive = wgpu::PrimitiveState {
+            cull_mode: Some(wgpu::Face::Back),
+            ..Default::default()
+        };
+        let sphere =
+            |label: &str, module: &wgpu::ShaderModule, depth_state: Option<wgpu::DepthStencilState>, shaded: bool| {
+                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some(label),
+                    layout: Some(&layout),
+                    vertex: wgpu::VertexState {
+                        module,
+                        entry_point: Some("sphere_vs"),
+                        compilation_options: Default::default(),
+                        buffers: &vertex_layouts,
+                    },
+                    primitive: sphere_primitive,
+                    depth_stencil: depth_state,
+                    multisample: Default::default(),
+                    // The pre-pass's fragment stage writes no colour: only
+                    // the ray-sphere coverage test (sphere_depth_fs).
+                    fragment: Some(wgpu::FragmentState {
+                        module,
+                        entry_point: Some(if shaded { "sphere_fs" } else { "sphere_depth_fs" }),
+                        compilation_options: Default::default(),
+                        targets: if shaded { &color_target } else { &[] },
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                })
+            };
+        let depth_only = sphere(
+            "lumo depth pre-pass",
+            &plain_module,
+            depth(true, wgpu::CompareFunction::Less),
+            false,
+        );
+        let shade_less = sphere(
+            "lumo shading (no pre-pass)",
+            &plain_module,
+            depth(true, wgpu::CompareFunction::Less),
+            true,
+        );
+        let shade_equal = sphere(
+            "lumo shading (after the pre-pass)",
+            &shade_module,
+            depth(false, wgpu::CompareFunction::Equal),
+            true,
+        );
+        let background = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("lumo background"),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &plain_module,
+                entry_point: Some("background_vs"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: depth(false, wgpu::CompareFunction::Equal),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &plain_module,
+                entry_point: Some("background_fs"),
+                compilation_options: Default::default(),
+                targets: &color_target,
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let accumulate = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("lumo accumulate"),
+            layout: Some(&acc_layout),
+            vertex: wgpu::VertexState {
+                module: &acc_module,
+                entry_point: Some("accumulate_vs"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: None,
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &acc_module,
+                entry_point: Some("accumulate_fs"),
+                compilation_options: Default::default(),
+                targets: &color_target,
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Render(format!("render pipelines: {e}")));
+        }
+        Ok(Pipelines {
+            globals_layout,
+            accumulate_layout,
+            background,
+            depth_only,
+            shade_less,
+            shade_equal,
+            accumulate,
+            counts_layout,
+        })
+    }
+}
