@@ -8,22 +8,30 @@
 //! copied), then the modules a pipeline needs with everything they depend
 //! on, always in the canonical order of [`Module::ALL`] — the order of
 //! lumo-core's own layering (math, colour, the BRDF terms, sampling,
-//! environments, materials, estimators). WGSL itself does not care about
+//! environments, materials, lights, the bakes' lookups, estimators, then
+//! the display's tone map). WGSL itself does not care about
 //! declaration order; the fixed order keeps compositions reproducible and
 //! naga's error locations stable.
 //!
 //! Adding a shader module touches: the `.wgsl` file, [`Module`] (variant,
 //! `ALL`, `path`, `source`, `deps`), and, for a function with a Rust twin,
-//! tests/parity.rs.
+//! its parity test (tests/parity_<concept>.rs, harness in tests/common).
 
+use lumo_core::bake::prefilter::RoughnessMapping;
+use lumo_core::bake::sh;
 use lumo_core::brdf::{BrdfModel, Diffuse, Distribution, Shadowing, MIN_ALPHA, MIN_DOT};
 use lumo_core::color::LUMINANCE_WEIGHTS;
 use lumo_core::environment::cube;
 use lumo_core::material::{CLEARCOAT_F0, DIELECTRIC_F0};
+use lumo_core::tonemap::{self, Tonemap};
 use std::f32::consts::{FRAC_1_PI, FRAC_PI_2, PI, TAU};
 use std::fmt::Write;
 
-use crate::types::{brdf_model_tag, diffuse_tag, distribution_tag, shadowing_tag};
+use crate::prefiltered;
+use crate::types::roughness_mapping_tag;
+use crate::types::{
+    brdf_model_tag, diffuse_tag, distribution_tag, light_kind_tag, shadowing_tag, tonemap_tag, LightKind,
+};
 
 /// One WGSL file of the library.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -40,13 +48,18 @@ pub enum Module {
     EnvironmentCube,
     Environment,
     Material,
+    Light,
+    BakeDfg,
+    BakeSh,
     Estimate,
     Mc,
+    Prefiltered,
+    Tonemap,
 }
 
 impl Module {
     /// Every module, in composition order.
-    pub const ALL: [Module; 14] = [
+    pub const ALL: [Module; 19] = [
         Module::Math,
         Module::Color,
         Module::BrdfFresnel,
@@ -59,8 +72,13 @@ impl Module {
         Module::EnvironmentCube,
         Module::Environment,
         Module::Material,
+        Module::Light,
+        Module::BakeDfg,
+        Module::BakeSh,
         Module::Estimate,
         Module::Mc,
+        Module::Prefiltered,
+        Module::Tonemap,
     ];
 
     /// Path under shaders/, and the lumo-core module it mirrors.
@@ -78,8 +96,13 @@ impl Module {
             Module::EnvironmentCube => "environment/cube.wgsl",
             Module::Environment => "environment/environment.wgsl",
             Module::Material => "material.wgsl",
+            Module::Light => "light.wgsl",
             Module::Estimate => "estimate/estimate.wgsl",
+            Module::BakeDfg => "bake/dfg.wgsl",
+            Module::BakeSh => "bake/sh.wgsl",
             Module::Mc => "estimate/mc.wgsl",
+            Module::Prefiltered => "estimate/prefiltered.wgsl",
+            Module::Tonemap => "tonemap.wgsl",
         }
     }
 
@@ -98,8 +121,13 @@ impl Module {
             Module::EnvironmentCube => include_str!("../shaders/environment/cube.wgsl"),
             Module::Environment => include_str!("../shaders/environment/environment.wgsl"),
             Module::Material => include_str!("../shaders/material.wgsl"),
+            Module::Light => include_str!("../shaders/light.wgsl"),
             Module::Estimate => include_str!("../shaders/estimate/estimate.wgsl"),
+            Module::BakeDfg => include_str!("../shaders/bake/dfg.wgsl"),
+            Module::BakeSh => include_str!("../shaders/bake/sh.wgsl"),
             Module::Mc => include_str!("../shaders/estimate/mc.wgsl"),
+            Module::Prefiltered => include_str!("../shaders/estimate/prefiltered.wgsl"),
+            Module::Tonemap => include_str!("../shaders/tonemap.wgsl"),
         }
     }
 
@@ -107,7 +135,7 @@ impl Module {
     pub fn deps(self) -> &'static [Module] {
         use Module::*;
         match self {
-            Math | Color | BrdfModel | EnvironmentCube => &[],
+            Math | Color | BrdfModel | EnvironmentCube | Light | Tonemap | BakeDfg | BakeSh => &[],
             BrdfFresnel | BrdfDistribution | BrdfDiffuse | EnvironmentEquirect | Environment => &[Math],
             BrdfShadowing => &[BrdfDistribution],
             Sampling => &[Math, BrdfDistribution, BrdfShadowing],
@@ -120,8 +148,9 @@ impl Module {
                 BrdfModel,
                 Sampling,
             ],
-            Estimate => &[Sampling, Material],
+            Estimate => &[Sampling, Material, Light],
             Mc => &[Sampling, Material, Estimate],
+            Prefiltered => &[Environment, Material, BakeDfg, BakeSh, Estimate],
         }
     }
 }
@@ -171,7 +200,89 @@ pub fn constants() -> Vec<(&'static str, ConstValue)> {
     for m in BrdfModel::ALL {
         c.push((brdf_model_const_name(m), U32(brdf_model_tag(m))));
     }
+    for k in LightKind::ALL {
+        c.push((light_kind_const_name(k), U32(light_kind_tag(k))));
+    }
+    for t in Tonemap::ALL {
+        c.push((tonemap_const_name(t), U32(tonemap_tag(t))));
+    }
+    // bake/sh.wgsl's basis constants and clamped-cosine band weights
+    // (Ramamoorthi & Hanrahan 2001, eqs. 3 and 7), prefiltered.wgsl's tags
+    // and fixed array sizes.
+    c.extend([
+        ("SH_Y00", F32(sh::Y00)),
+        ("SH_Y1", F32(sh::Y1)),
+        ("SH_Y2_OFF", F32(sh::Y2_OFF)),
+        ("SH_Y20", F32(sh::Y20)),
+        ("SH_Y22", F32(sh::Y22)),
+        ("SH_A_HAT_0", F32(sh::A_HAT[0])),
+        ("SH_A_HAT_1", F32(sh::A_HAT[1])),
+        ("SH_A_HAT_2", F32(sh::A_HAT[2])),
+        (
+            "ROUGHNESS_MAPPING_LINEAR",
+            U32(roughness_mapping_tag(&RoughnessMapping::Linear)),
+        ),
+        (
+            "ROUGHNESS_MAPPING_TABLE",
+            U32(roughness_mapping_tag(&RoughnessMapping::Table(Vec::new()))),
+        ),
+        ("PREFILTERED_MAX_MIPS", U32(prefiltered::MAX_MIPS as u32)),
+        ("PREFILTERED_MAX_DFG_TABLES", U32(prefiltered::MAX_DFG_TABLES as u32)),
+    ]);
+    c.push(("AGX_MIN_EV", F32(tonemap::AGX_MIN_EV)));
+    c.push(("AGX_MAX_EV", F32(tonemap::AGX_MAX_EV)));
+    // The AgX matrices, column by column (`NAME_C0..C2`).
+    let agx = [
+        (
+            [
+                "AGX_SRGB_TO_REC2020_C0",
+                "AGX_SRGB_TO_REC2020_C1",
+                "AGX_SRGB_TO_REC2020_C2",
+            ],
+            tonemap::AGX_SRGB_TO_REC2020,
+        ),
+        (
+            [
+                "AGX_REC2020_TO_SRGB_C0",
+                "AGX_REC2020_TO_SRGB_C1",
+                "AGX_REC2020_TO_SRGB_C2",
+            ],
+            tonemap::AGX_REC2020_TO_SRGB,
+        ),
+        (["AGX_INSET_C0", "AGX_INSET_C1", "AGX_INSET_C2"], tonemap::AGX_INSET),
+        (["AGX_OUTSET_C0", "AGX_OUTSET_C1", "AGX_OUTSET_C2"], tonemap::AGX_OUTSET),
+    ];
+    for (names, m) in agx {
+        for (col, name) in names.into_iter().enumerate() {
+            c.push((name, Vec3(mat3_column(m, col))));
+        }
+    }
     c
+}
+
+/// Column `col` of a row-major f64 matrix of lumo-core's tonemap, rounded to
+/// f32 entry by entry as lumo-core's own `to_mat3` builds its glam `Mat3`
+/// (so WGSL's `mat3x3(c0, c1, c2)` equals the matrix Rust multiplies by).
+fn mat3_column(m: [[f64; 3]; 3], col: usize) -> [f32; 3] {
+    [m[0][col] as f32, m[1][col] as f32, m[2][col] as f32]
+}
+
+fn light_kind_const_name(k: LightKind) -> &'static str {
+    match k {
+        LightKind::Directional => "LIGHT_DIRECTIONAL",
+        LightKind::Point => "LIGHT_POINT",
+        LightKind::Spot => "LIGHT_SPOT",
+    }
+}
+
+fn tonemap_const_name(t: Tonemap) -> &'static str {
+    match t {
+        Tonemap::Clamp => "TONEMAP_CLAMP",
+        Tonemap::Reinhard => "TONEMAP_REINHARD",
+        Tonemap::Aces => "TONEMAP_ACES",
+        Tonemap::Agx => "TONEMAP_AGX",
+        Tonemap::PbrNeutral => "TONEMAP_PBR_NEUTRAL",
+    }
 }
 
 fn shadowing_const_name(s: Shadowing) -> &'static str {

@@ -5,7 +5,9 @@
 
 use bytemuck::{Pod, Zeroable};
 use lumo_core::brdf::{BrdfModel, Diffuse, Distribution, Shadowing};
+use lumo_core::light::Light;
 use lumo_core::material::SurfacePoint;
+use lumo_core::tonemap::Tonemap;
 
 /// `SurfacePoint` of shaders/material.wgsl: lumo-core's
 /// [`SurfacePoint`] with the enum choices as the prelude's u32 tags.
@@ -63,4 +65,103 @@ pub fn diffuse_tag(d: Diffuse) -> u32 {
 /// The u32 tag of a [`BrdfModel`] in WGSL (`BRDF_MODEL_*`).
 pub fn brdf_model_tag(m: BrdfModel) -> u32 {
     m as u32
+}
+
+/// `Light` of shaders/light.wgsl: lumo-core's [`Light`] enum as one struct
+/// with a `kind` tag (`LIGHT_*`, [`light_kind_tag`]). Fields a kind does not
+/// use are zero.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuLight {
+    /// Point and spot: world position.
+    pub position: [f32; 3],
+    /// [`light_kind_tag`] of the light's [`LightKind`].
+    pub kind: u32,
+    /// Directional and spot: unit direction the light travels.
+    pub direction: [f32; 3],
+    /// Spot: cos of the inner cone half-angle.
+    pub cos_inner: f32,
+    /// Point and spot: intensity (W/sr per channel, on the axis for a spot);
+    /// directional: irradiance (W/m² per channel) on a plane facing it.
+    pub intensity: [f32; 3],
+    /// Spot: cos of the outer cone half-angle.
+    pub cos_outer: f32,
+}
+
+impl From<&Light> for GpuLight {
+    fn from(light: &Light) -> Self {
+        let kind = light_kind_tag(LightKind::of(light));
+        match *light {
+            Light::Directional { direction, irradiance } => GpuLight {
+                kind,
+                direction: direction.to_array(),
+                intensity: irradiance.to_array(),
+                ..Default::default()
+            },
+            Light::Point { position, intensity } => GpuLight {
+                kind,
+                position: position.to_array(),
+                intensity: intensity.to_array(),
+                ..Default::default()
+            },
+            Light::Spot {
+                position,
+                direction,
+                intensity,
+                cos_inner,
+                cos_outer,
+            } => GpuLight {
+                position: position.to_array(),
+                kind,
+                direction: direction.to_array(),
+                cos_inner,
+                intensity: intensity.to_array(),
+                cos_outer,
+            },
+        }
+    }
+}
+
+/// The variant of a [`Light`], without its data: what the WGSL `kind` tag
+/// names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LightKind {
+    Directional,
+    Point,
+    Spot,
+}
+
+impl LightKind {
+    /// Every kind, in tag order.
+    pub const ALL: [LightKind; 3] = [LightKind::Directional, LightKind::Point, LightKind::Spot];
+
+    /// The kind of `light`.
+    pub fn of(light: &Light) -> LightKind {
+        match light {
+            Light::Directional { .. } => LightKind::Directional,
+            Light::Point { .. } => LightKind::Point,
+            Light::Spot { .. } => LightKind::Spot,
+        }
+    }
+}
+
+/// The u32 tag of a [`LightKind`] in WGSL (`LIGHT_*`).
+pub fn light_kind_tag(k: LightKind) -> u32 {
+    k as u32
+}
+
+/// The u32 tag of a [`Tonemap`] curve in WGSL (`TONEMAP_*`).
+pub fn tonemap_tag(t: Tonemap) -> u32 {
+    t as u32
+}
+
+/// The u32 tag of a [`RoughnessMapping`](lumo_core::bake::prefilter::RoughnessMapping)'s
+/// kind in WGSL (`ROUGHNESS_MAPPING_*`): 0 Linear, 1 Table (the table itself
+/// travels in `lumo_gpu::prefiltered::GpuRoughnessMapping`).
+pub fn roughness_mapping_tag(m: &lumo_core::bake::prefilter::RoughnessMapping) -> u32 {
+    use lumo_core::bake::prefilter::RoughnessMapping;
+    match m {
+        RoughnessMapping::Linear => 0,
+        RoughnessMapping::Table(_) => 1,
+    }
 }

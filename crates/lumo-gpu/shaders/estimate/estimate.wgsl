@@ -1,6 +1,7 @@
 // estimate/estimate.wgsl: twin of lumo-core/src/estimate/mod.rs. The shading
-// frame at a hit and the clear coat's mirror term
-//   L_o(v) = c F_c(n·v) L(r) + ∫ f(v, l) L(l)(n·l) dl,   r = reflect(v, n).
+// frame at a hit, the clear coat's mirror term
+//   L_o(v) = c F_c(n·v) L(r) + ∫ f(v, l) L(l)(n·l) dl,   r = reflect(v, n),
+// and the punctual lights' terms Σ f(v, l) E_L (n·l).
 
 // Normal frame and the view direction in it (local, z = n).
 struct ShadingFrame {
@@ -31,4 +32,28 @@ fn estimate_coat_mirror(sp: SurfacePoint, sf: ShadingFrame, radiance: vec3<f32>)
         return vec3<f32>(0.0);
     }
     return radiance * material_coat_reflectance(sp, sf.v.z);
+}
+
+// One light's term of estimate::punctual: f(v, l) E_L (n·l), the lecture's
+// non-area-light relation (light.wgsl), at world point `p` with shading
+// frame `sf`; zero where the light delivers nothing or is below the
+// horizon. The coat's mirror is a delta lobe a punctual light never meets;
+// the coat's Fresnel attenuation of the layers below is part of
+// material_eval. estimate::punctual is the sum of this over the lights: the
+// caller loops over its own array<Light> (WGSL cannot pass a runtime-sized
+// array to a function), e.g.
+//   for (var i = 0u; i < arrayLength(&lights); i++) {
+//       sum += estimate_punctual_one(lights[i], sp, sf, p);
+//   }
+// adding in the Rust twin's order (light 0 first).
+fn estimate_punctual_one(light: Light, sp: SurfacePoint, sf: ShadingFrame, p: vec3<f32>) -> vec3<f32> {
+    let s = light_illuminate(light, p);
+    if !s.valid {
+        return vec3<f32>(0.0);
+    }
+    let l = sampling_frame_to_local(sf.frame, s.l);
+    if l.z <= 0.0 {
+        return vec3<f32>(0.0);
+    }
+    return material_eval(sp, sf.v, l) * s.irradiance * l.z;
 }

@@ -2,8 +2,16 @@
 //! a compute shader (the whole library composed in), read the outputs back,
 //! and compare them with the Rust values lane by lane.
 
-#![allow(dead_code)]
+// Each test binary uses some of these helpers; `i % k == 0` picks grid
+// cases (is_multiple_of needs Rust 1.87, the workspace once said 1.80).
+#![allow(dead_code, clippy::manual_is_multiple_of)]
 
+use glam::{Vec2, Vec3};
+use lumo_core::brdf::{Diffuse, Distribution, Shadowing, MIN_ALPHA, MIN_DOT};
+use lumo_core::environment::Environment;
+use lumo_core::image::Image;
+use lumo_core::material::SurfacePoint;
+use lumo_core::sampling::{self as smp, Rng};
 use lumo_gpu::shaders;
 use lumo_gpu::{DevicePreference, GpuContext, GpuSurfacePoint};
 use std::sync::OnceLock;
@@ -344,4 +352,211 @@ pub fn compare_with(
         lines.join("\n")
     );
     assert!(failures.is_empty(), "parity {group} failed:\n{}", failures.join("\n"));
+}
+
+// ---------------------------------------------------------------------------
+// Grids of inputs and the Rust side shared by the parity_*.rs suites.
+// ---------------------------------------------------------------------------
+
+/// Records per parity grid.
+pub const N: usize = 4096;
+
+pub fn rng(stream: u64) -> Rng {
+    Rng::new(0x5eed, stream)
+}
+
+/// Alpha on a log grid from MIN_ALPHA to 1, both ends included.
+pub fn alpha_at(i: usize) -> f32 {
+    let t = (i % 64) as f32 / 63.0;
+    if i % 64 == 63 {
+        return 1.0;
+    }
+    MIN_ALPHA * (1.0 / MIN_ALPHA).powf(t)
+}
+
+/// A dot product in [0, 1]: the clamps and ends first, then uniform.
+pub fn dot_at(i: usize, r: &mut Rng) -> f32 {
+    const SPECIAL: [f32; 9] = [
+        0.0,
+        MIN_DOT * 0.5,
+        MIN_DOT,
+        MIN_DOT * 2.0,
+        0.01,
+        0.5,
+        0.99,
+        0.999_9,
+        1.0,
+    ];
+    if i < SPECIAL.len() * 8 {
+        SPECIAL[(i / 8 + i) % SPECIAL.len()]
+    } else {
+        r.next_f32()
+    }
+}
+
+pub fn unit(r: &mut Rng) -> Vec3 {
+    smp::uniform_sphere(r.next_vec2()).dir
+}
+
+/// A unit vector of the upper hemisphere, with some grazing ones.
+pub fn upper(i: usize, r: &mut Rng) -> Vec3 {
+    let d = smp::uniform_hemisphere(r.next_vec2()).dir;
+    if i % 97 == 0 {
+        Vec3::new(d.x, d.y, MIN_DOT).normalize()
+    } else {
+        d
+    }
+}
+
+pub fn v4(v: Vec3, w: f32) -> [f32; 4] {
+    [v.x, v.y, v.z, w]
+}
+
+pub fn fv(r: &Rec, k: usize) -> [f32; 4] {
+    r[k].map(f32::from_bits)
+}
+
+pub fn v3(r: &Rec, k: usize) -> Vec3 {
+    let a = fv(r, k);
+    Vec3::new(a[0], a[1], a[2])
+}
+
+/// Whether lumo-core's half-vector sampler gives sample `u` to better than
+/// 1e-5 in f32. The lecture's formulas go through cos θ, then
+/// sin θ = sqrt(1 − cos²θ), and GGX's denominator 1 + (α² − 1)u₂ cancels as
+/// u₂ → 1: near the normal and near u₂ = 1 one rounding (an ulp, 6e-8) is a
+/// large part of sin²θ, so the f32 result is not determined to 1e-4 by the
+/// formula itself, and CPU and GPU differ where one rounds the other way (a
+/// fused multiply-add, a 2.5-ulp division, exp vs powf). This probe
+/// evaluates the same formulas in f64 (sin²θ without cancellation) and calls
+/// a sample f32-limited when the Rust f32 value is off by more than 1e-6 in
+/// direction or pdf, or when one ulp of its cos θ moves the pdf by more than
+/// 1e-5; those are compared and reported apart, not held to 1e-4.
+pub fn sample_f32_limited(sp_dist: Distribution, uu: Vec2, alpha: f32) -> bool {
+    use std::f64::consts::PI as PI64;
+    let (ux, uy, a) = (uu.x as f64, uu.y as f64, alpha as f64);
+    let a2 = a * a;
+    let (cos2, sin2, d) = match sp_dist {
+        Distribution::Ggx => {
+            let den = 1.0 + (a2 - 1.0) * uy;
+            let cos2 = ((1.0 - uy) / den).clamp(0.0, 1.0);
+            let sin2 = (a2 * uy / den).clamp(0.0, 1.0);
+            let dd = cos2 * a2 + sin2;
+            (cos2, sin2, a2 / (PI64 * dd * dd))
+        }
+        Distribution::Beckmann => {
+            let tan2 = -a2 * (1.0 - uy).max(1e-30).ln();
+            let cos2 = 1.0 / (1.0 + tan2);
+            (
+                cos2,
+                tan2 / (1.0 + tan2),
+                (-tan2 / a2).exp() / (PI64 * a2 * cos2 * cos2),
+            )
+        }
+        Distribution::BlinnPhong => {
+            let n = (2.0 / a2 - 2.0).max(0.0);
+            let l = 2.0 * (1.0 - uy).ln() / (n + 2.0);
+            let cos2 = l.exp();
+            (cos2, -l.exp_m1(), (n + 2.0) / (2.0 * PI64) * cos2.powf(0.5 * n))
+        }
+    };
+    let (c, sn, phi) = (cos2.sqrt(), sin2.sqrt(), 2.0 * PI64 * ux);
+    let h64 = [sn * phi.cos(), sn * phi.sin(), c];
+    let pdf64 = d * c;
+    let s = match sp_dist {
+        Distribution::Ggx => smp::ggx_sample_half(uu, alpha),
+        Distribution::Beckmann => smp::beckmann_sample_half(uu, alpha),
+        Distribution::BlinnPhong => smp::blinn_phong_sample_half(uu, alpha),
+    };
+    let dh =
+        ((s.dir.x as f64 - h64[0]).powi(2) + (s.dir.y as f64 - h64[1]).powi(2) + (s.dir.z as f64 - h64[2]).powi(2))
+            .sqrt();
+    let dp = (s.pdf as f64 - pdf64).abs() / (s.pdf as f64).abs().max(pdf64.abs()).max(1e-6);
+    // Sensitivity to one ulp (of 1.0) of cos θ, the f32 intermediate every
+    // path rounds: the pdf as a function of cos θ, in f64.
+    let pdf_of_cos = |c: f64| {
+        let (c2, s2) = (c * c, (1.0 - c * c).max(0.0));
+        let d = match sp_dist {
+            Distribution::Ggx => {
+                let dd = c2 * a2 + s2;
+                a2 / (PI64 * dd * dd)
+            }
+            Distribution::Beckmann => (-(s2 / c2) / a2).exp() / (PI64 * a2 * c2 * c2),
+            Distribution::BlinnPhong => {
+                let n = (2.0 / a2 - 2.0).max(0.0);
+                (n + 2.0) / (2.0 * PI64) * c.powf(n)
+            }
+        };
+        d * c
+    };
+    let ulp = f32::EPSILON as f64 / 2.0;
+    let c0 = (s.dir.z as f64).min(1.0 - ulp);
+    let p0 = pdf_of_cos(c0);
+    let sens = (pdf_of_cos(c0 - ulp) - p0).abs() / p0.abs().max(1e-6);
+    !(dh <= 1e-6 && dp <= 2e-6 && sens <= 1e-5)
+}
+
+pub fn no_skip(_: usize, _: &Check) -> bool {
+    false
+}
+
+#[allow(clippy::too_many_arguments)]
+pub fn check(
+    group: &str,
+    body: &str,
+    recs: &[Rec],
+    out_stride: usize,
+    sps: &[GpuSurfacePoint],
+    checks: &[Check],
+    cpu: impl Fn(&Rec) -> Vec<[u32; 4]>,
+    skip: impl Fn(usize, &Check) -> bool,
+) {
+    let gpu = run_kernel(group, body, recs, out_stride, sps);
+    let expected: Vec<Vec<[u32; 4]>> = recs.iter().map(cpu).collect();
+    assert!(expected.iter().all(|e| e.len() == out_stride));
+    compare(group, checks, recs, &gpu, &expected, skip);
+}
+
+/// A constant environment: every lookup, filtered or not, is `L` exactly.
+pub fn constant_env(l: Vec3) -> Environment {
+    Environment::from_equirect(Image::from_pixels(8, 4, vec![l; 32]).unwrap(), 0.0, 1.0)
+}
+
+/// Surface points covering every distribution × shadowing × diffuse, with
+/// metals, dielectrics, mixes, coats and white layers, alphas MIN_ALPHA..1.
+pub fn surface_points() -> Vec<SurfacePoint> {
+    let mut r = rng(10);
+    let mut out = Vec::new();
+    let dists = [Distribution::Ggx, Distribution::Beckmann, Distribution::BlinnPhong];
+    let diffs = [Diffuse::Lambert, Diffuse::DisneyRenormalized];
+    for rep in 0..3 {
+        for &distribution in &dists {
+            for shadowing in Shadowing::ALL {
+                for &diffuse in &diffs {
+                    let k = out.len();
+                    let roughness = [0.0, 0.05, 0.3, 0.7, 1.0, r.next_f32()][k % 6];
+                    let metallic = [0.0, 1.0, 0.5, r.next_f32()][(k + rep) % 4];
+                    out.push(SurfacePoint {
+                        base_color: Vec3::new(r.next_f32(), r.next_f32(), r.next_f32()),
+                        metallic,
+                        roughness,
+                        alpha: (roughness * roughness).max(MIN_ALPHA),
+                        f0: if k % 3 == 0 {
+                            Vec3::splat(0.04)
+                        } else {
+                            Vec3::new(r.next_f32(), r.next_f32(), r.next_f32())
+                        },
+                        specular: [1.0, 0.0, r.next_f32()][(k / 2) % 3],
+                        distribution,
+                        shadowing,
+                        diffuse,
+                        clearcoat: [0.0, 1.0, r.next_f32()][(k / 3 + rep) % 3],
+                        clearcoat_f0: 0.04,
+                        white: [0.0, 0.0, r.next_f32(), 1.0][(k / 5 + rep) % 4],
+                    });
+                }
+            }
+        }
+    }
+    out
 }
