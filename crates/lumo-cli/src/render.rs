@@ -345,13 +345,21 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         ibl.multiscatter = args.multiscatter;
         ibl
     });
-    let img = match crate::render_gpu::gpu_render(&args, &scene, &env, &settings)? {
-        Some(img) => img,
-        None => pool.install(|| lumo_cpu::render_with(&scene, &env, ibl.as_ref(), &settings, &progress)),
+    // A GPU render of a PNG comes back tone mapped by the GPU's display pass
+    // (the same WGSL tone mappers, byte-equal to lumo-core's).
+    let (img, display) = match crate::render_gpu::gpu_render(&args, &scene, &env, &settings, &exposure, &output)? {
+        Some(r) => r,
+        None => (
+            pool.install(|| lumo_cpu::render_with(&scene, &env, ibl.as_ref(), &settings, &progress)),
+            None,
+        ),
     };
     bar.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
-    write_image(&output, &img, &exposure, args.tonemap)?;
+    match display {
+        Some(rgb) => lumo_io::png::write_png_srgb8(&output, img.width, img.height, &rgb).map_err(|e| e.to_string())?,
+        None => write_image(&output, &img, &exposure, args.tonemap)?,
+    }
     if !args.quiet {
         let spp = match settings.mode {
             Mode::Mc => format!(

@@ -3,7 +3,13 @@
 use crate::render::{Device, RenderArgs};
 use lumo_core::image::Image;
 use lumo_core::scene::Scene;
+use lumo_core::sensor::Exposure;
 use lumo_cpu::RenderSettings;
+use std::path::Path;
+
+/// A GPU render: the linear image and, for a PNG output, its display
+/// encoding (exposure, tone map, sRGB) done by the GPU's display pass.
+pub type GpuRender = (Image, Option<Vec<u8>>);
 
 /// Render on the GPU when `device` asks for it (or `auto` finds an adapter):
 /// `Ok(None)` means "use the CPU renderer".
@@ -13,7 +19,9 @@ pub fn gpu_render(
     scene: &Scene,
     env: &lumo_core::environment::Environment,
     settings: &RenderSettings,
-) -> Result<Option<Image>, String> {
+    exposure: &Exposure,
+    output: &Path,
+) -> Result<Option<GpuRender>, String> {
     let (device, quiet) = (args.device, args.quiet);
     use lumo_core::estimate::Mode;
     use lumo_gpu::renderer::{RenderOptions, Renderer};
@@ -56,10 +64,20 @@ pub fn gpu_render(
                 gpu_ms / r.frames() as f64
             );
         }
-        r.read_image(&ctx)
+        let img = r.read_image(&ctx)?;
+        let display = match crate::render::output_kind(output) {
+            Ok(crate::render::OutputKind::Png) => Some(lumo_gpu::display::display_srgb8(
+                &ctx,
+                &img,
+                exposure.radiance_scale(),
+                args.tonemap,
+            )?),
+            _ => None,
+        };
+        Ok((img, display))
     });
     match rendered {
-        Ok(img) => Ok(Some(img)),
+        Ok(r) => Ok(Some(r)),
         Err(e) if device == Device::Gpu => Err(format!("--device gpu: {e}")),
         Err(e) => {
             if !quiet {
@@ -87,7 +105,9 @@ pub fn gpu_render(
     _scene: &Scene,
     _env: &lumo_core::environment::Environment,
     _settings: &RenderSettings,
-) -> Result<Option<Image>, String> {
+    _exposure: &Exposure,
+    _output: &Path,
+) -> Result<Option<GpuRender>, String> {
     let (device, quiet) = (args.device, args.quiet);
     check_gpu_flags(args)?;
     match device {

@@ -83,3 +83,46 @@ fn gpu_only_options_need_the_gpu() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("--frames 0"));
     assert!(!d.join("x.png").exists());
 }
+
+/// A GPU PNG is tone mapped on the GPU (the WGSL twins of lumo-core's tone
+/// mappers and sRGB encoding): it equals lumo-core's encoding of the same
+/// render's linear EXR within one 8-bit step (the half-ULP cases of f32
+/// rounding), nearly everywhere exactly.
+#[test]
+fn gpu_png_is_the_gpu_tone_mapped_render() {
+    let d = scratch("png");
+    for tonemap in ["aces", "agx"] {
+        let base = [
+            "render",
+            "--device",
+            "gpu",
+            "--width",
+            "96",
+            "--height",
+            "64",
+            "--spp",
+            "4",
+            "--exposure",
+            "0.5",
+            "--tonemap",
+            tonemap,
+            "-q",
+        ];
+        let mut png = base.to_vec();
+        png.extend(["-o", "a.png"]);
+        ok(&lumo(&d, &png));
+        let mut exr = base.to_vec();
+        exr.extend(["-o", "a.exr"]);
+        ok(&lumo(&d, &exr));
+        let img = lumo_io::exr::read_exr(&d.join("a.exr")).unwrap();
+        let t: lumo_core::tonemap::Tonemap = tonemap.parse().unwrap();
+        let want = lumo_core::tonemap::to_display_srgb8(&img, 0.5, t);
+        let got = image::open(d.join("a.png")).unwrap().to_rgb8().into_raw();
+        assert_eq!(got.len(), want.len());
+        let worst = got.iter().zip(&want).map(|(a, b)| a.abs_diff(*b)).max().unwrap();
+        let exact = got.iter().zip(&want).filter(|(a, b)| a == b).count();
+        eprintln!("{tonemap}: worst {worst} LSB, {exact} of {} bytes exact", got.len());
+        assert!(worst <= 1, "{tonemap}: {worst}");
+        assert!(exact * 100 >= got.len() * 99, "{tonemap}: {exact} of {}", got.len());
+    }
+}
