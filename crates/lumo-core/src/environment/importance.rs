@@ -155,6 +155,20 @@ impl EnvSampler {
         self.weights[y * self.width + x] * self.uv_scale / (2.0 * PI * PI * sin_theta)
     }
 
+    /// The tables as they are, for a GPU twin of [`Self::sample`] and
+    /// [`Self::pdf`]: (width, height, weights (W·H, row-major), conditional
+    /// CDFs (H rows of W + 1), marginal CDF (H + 1), uv_scale).
+    pub fn tables(&self) -> (usize, usize, &[f32], &[f32], &[f32], f32) {
+        (
+            self.width,
+            self.height,
+            &self.weights,
+            &self.conditional_cdf,
+            &self.marginal_cdf,
+            self.uv_scale,
+        )
+    }
+
     /// Sum of weights of row `y` (for diagnostics and tests).
     pub fn row_weight(&self, y: usize) -> f32 {
         self.row_sum[y]
