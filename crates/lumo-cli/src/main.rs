@@ -10,6 +10,7 @@ mod furnace;
 mod info;
 mod render;
 mod render_gpu;
+mod view;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -66,6 +67,8 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Error metrics of a linear image against a reference (relative RMSE, bias, ...).
     Compare(compare::CompareArgs),
+    /// Interactive viewer: orbit the scene, edit materials and lighting, watch it converge.
+    View(view::ViewArgs),
 }
 
 fn main() -> ExitCode {
@@ -101,6 +104,7 @@ fn main() -> ExitCode {
         Command::Bake(a) => bake::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Compare(a) => compare::run(a),
+        Command::View(a) => view::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -5,14 +5,11 @@
 //! `.hdr` and `.exr` go through lumo-io's `read_environment_file` (the
 //! reader `lumo render` uses, NaN/Inf/negative texels zeroed); `.ktx2` is a
 //! cube map (`lumo bake`'s output or another tool's): its level 0 — the
-//! unfiltered radiance, roughness 0 — is resampled to an equirect of the
-//! same texel density (4n × 2n for faces of n), from which lumo-core builds
-//! the environment as from any other map (cube, mips, importance CDF). The
-//! round trip cube → equirect → cube adds one bilinear resampling.
+//! unfiltered radiance, roughness 0 — becomes the environment through
+//! `Environment::from_cube`, as `lumo render --env X.ktx2` does.
 
-use lumo_core::environment::builtin::{builtin_image, rasterize, BUILTIN_NAMES};
+use lumo_core::environment::builtin::{builtin_image, BUILTIN_NAMES};
 use lumo_core::environment::Environment;
-use lumo_core::image::Image;
 use lumo_core::scene::{EnvSource, EnvironmentSpec};
 use std::path::Path;
 
@@ -49,16 +46,18 @@ pub fn parse_source(text: &str) -> Result<EnvSource, String> {
     Ok(EnvSource::File(t.into()))
 }
 
-/// The equirect radiance image `source` names, and how many texels were
-/// zeroed as NaN, Inf or negative. Every failure is one line naming the file.
-pub fn load_image(source: &EnvSource) -> Result<(Image, usize), String> {
-    match source {
+/// The environment `spec` describes, ready for upload, and how many texels
+/// were zeroed as NaN, Inf or negative. Every failure is one line naming
+/// the file.
+pub fn load(spec: &EnvironmentSpec) -> Result<(Environment, usize), String> {
+    let (rot, k) = (spec.rotation_deg, spec.intensity);
+    let (img, bad) = match &spec.source {
         EnvSource::Builtin(name) => builtin_image(name).map(|img| (img, 0)).ok_or_else(|| {
             format!(
                 "unknown built-in environment '{name}' (expected {})",
                 BUILTIN_NAMES.join(", ")
             )
-        }),
+        })?,
         EnvSource::File(path) => {
             if !path.exists() {
                 return Err(format!("{}: no such file", path.display()));
@@ -69,37 +68,27 @@ pub fn load_image(source: &EnvSource) -> Result<(Image, usize), String> {
                     path.display()
                 ));
             }
-            let ext = path
+            let is_ktx2 = path
                 .extension()
                 .and_then(|e| e.to_str())
-                .map(str::to_ascii_lowercase)
-                .unwrap_or_default();
-            if ext == "ktx2" {
-                let (cube, _) = lumo_io::ktx2::read_ktx2_cube(path).map_err(|e| e.to_string())?;
-                let Some(level0) = cube.levels.first() else {
+                .is_some_and(|e| e.eq_ignore_ascii_case("ktx2"));
+            if is_ktx2 {
+                let (mut cube, _) = lumo_io::ktx2::read_ktx2_cube(path).map_err(|e| e.to_string())?;
+                if cube.levels.is_empty() {
                     return Err(format!("{}: the cube map has no levels", path.display()));
-                };
-                let n = level0.size.max(1);
-                let mut img = rasterize(4 * n, 1, |d| level0.bilinear(d));
-                let bad = img.sanitize();
-                Ok((img, bad))
-            } else {
-                lumo_io::output::read_environment_file(path).map_err(|e| e.to_string())
+                }
+                // Level 0 of a prefiltered chain is the environment itself.
+                cube.levels.truncate(1);
+                let level0 = cube.levels.swap_remove(0);
+                return Ok((Environment::from_cube(level0, rot, k), 0));
             }
+            lumo_io::output::read_environment_file(path).map_err(|e| e.to_string())?
         }
-    }
-}
-
-/// The environment `spec` describes, ready for upload.
-pub fn load(spec: &EnvironmentSpec) -> Result<(Environment, usize), String> {
-    let (img, bad) = load_image(&spec.source)?;
+    };
     if img.width == 0 || img.height == 0 {
         return Err(format!("{}: the image is empty", source_label(&spec.source)));
     }
-    Ok((
-        Environment::from_equirect(img, spec.rotation_deg, spec.intensity),
-        bad,
-    ))
+    Ok((Environment::from_equirect(img, rot, k), bad))
 }
 
 #[cfg(test)]
@@ -120,11 +109,15 @@ mod tests {
         assert_eq!(parse_source(" sky "), Ok(EnvSource::Builtin("sky".into())));
         assert_eq!(parse_source("maps/x.hdr"), Ok(EnvSource::File("maps/x.hdr".into())));
         assert!(parse_source("  ").is_err());
+        let spec = |name: &str| EnvironmentSpec {
+            source: EnvSource::Builtin(name.into()),
+            ..Default::default()
+        };
         for name in BUILTIN_NAMES {
-            let (img, bad) = load_image(&EnvSource::Builtin(name.into())).unwrap();
-            assert!(img.width > 0 && bad == 0);
+            let (env, bad) = load(&spec(name)).unwrap();
+            assert!(env.equirect.width() > 0 && bad == 0);
         }
-        assert!(load_image(&EnvSource::Builtin("moon".into())).is_err());
+        assert!(load(&spec("moon")).is_err());
         assert_eq!(source_label(&EnvSource::File("a/b/c.exr".into())), "c.exr");
     }
 
@@ -152,7 +145,9 @@ mod tests {
     fn a_ktx2_cube_loads_as_its_level_zero() {
         // A direction-coloured cube: after cube -> equirect -> cube the
         // colour in each direction is the same within resampling blur.
-        let eq = Equirect::new(rasterize(64, 2, |d| Vec3::splat(0.5) + 0.5 * d));
+        let eq = Equirect::new(lumo_core::environment::builtin::rasterize(64, 2, |d| {
+            Vec3::splat(0.5) + 0.5 * d
+        }));
         let cube = CubeMap::from_equirect(&eq, 16);
         let path = temp("axes.ktx2");
         lumo_io::ktx2::write_ktx2_cube(&path, &cube, lumo_io::ktx2::Ktx2Format::Rgba16Float, &[]).unwrap();

@@ -15,5 +15,12 @@
 pub mod envload;
 pub mod orbit;
 pub mod pick;
+pub mod screenshot;
 pub mod settings;
 pub mod state;
+pub mod ui;
+
+mod app;
+mod fonts;
+
+pub use app::{run, BenchResult, Report, Script, ViewConfig};

@@ -52,7 +52,9 @@ impl Orbit {
         let horizontal = dir - up * dir.dot(up);
         // A view straight along `up` has no horizontal part: any axis
         // normal to `up` will do.
-        let axis_z = horizontal.try_normalize().unwrap_or_else(|| up.any_orthonormal_vector());
+        let axis_z = horizontal
+            .try_normalize()
+            .unwrap_or_else(|| up.any_orthonormal_vector());
         let axis_x = up.cross(axis_z);
         let pitch = dir.dot(up).clamp(-1.0, 1.0).asin();
         let max = std::f32::consts::FRAC_PI_2 - POLE_MARGIN;
@@ -164,7 +166,12 @@ mod tests {
         ] {
             let o = Orbit::from_camera(&cam);
             let c = o.camera();
-            assert!(close(c.position, cam.position, 1e-5), "{:?} vs {:?}", c.position, cam.position);
+            assert!(
+                close(c.position, cam.position, 1e-5),
+                "{:?} vs {:?}",
+                c.position,
+                cam.position
+            );
             assert_eq!(c.target, cam.target);
             assert_eq!(c.vfov_deg, cam.vfov_deg);
             assert!(c.validate().is_ok());
@@ -181,7 +188,11 @@ mod tests {
         // (the scene turned right).
         let mut q = Orbit::from_camera(&cam);
         q.orbit(std::f32::consts::FRAC_PI_2 / ORBIT_RADIANS_PER_PIXEL, 0.0);
-        assert!(close(q.position(), Vec3::new(-16.5, 0.0, 0.0), 1e-4), "{:?}", q.position());
+        assert!(
+            close(q.position(), Vec3::new(-16.5, 0.0, 0.0), 1e-4),
+            "{:?}",
+            q.position()
+        );
         // Four quarter turns: back home.
         for _ in 0..3 {
             q.orbit_radians(-std::f32::consts::FRAC_PI_2, 0.0);
@@ -221,7 +232,11 @@ mod tests {
         assert!(close(o.position() - o.target, cam.position - cam.target, 1e-5));
         let mut v = Orbit::from_camera(&cam);
         v.pan(0.0, 50.0, 1000.0);
-        assert!(close(v.target, Vec3::new(0.0, expect * 0.5, 0.0), 1e-5), "{:?}", v.target);
+        assert!(
+            close(v.target, Vec3::new(0.0, expect * 0.5, 0.0), 1e-5),
+            "{:?}",
+            v.target
+        );
     }
 
     #[test]

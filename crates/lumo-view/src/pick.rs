@@ -107,10 +107,22 @@ mod tests {
 
     #[test]
     fn display_rectangle_maps_to_image_pixels() {
-        let p = to_image_pixel(Vec2::new(150.0, 75.0), Vec2::new(100.0, 50.0), Vec2::new(200.0, 100.0), 400, 200);
+        let p = to_image_pixel(
+            Vec2::new(150.0, 75.0),
+            Vec2::new(100.0, 50.0),
+            Vec2::new(200.0, 100.0),
+            400,
+            200,
+        );
         assert_eq!(p, Some(Vec2::new(100.0, 50.0)));
         assert_eq!(
-            to_image_pixel(Vec2::new(99.0, 75.0), Vec2::new(100.0, 50.0), Vec2::new(200.0, 100.0), 400, 200),
+            to_image_pixel(
+                Vec2::new(99.0, 75.0),
+                Vec2::new(100.0, 50.0),
+                Vec2::new(200.0, 100.0),
+                400,
+                200
+            ),
             None
         );
         assert_eq!(to_image_pixel(Vec2::ZERO, Vec2::ZERO, Vec2::ZERO, 4, 4), None);

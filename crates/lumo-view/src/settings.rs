@@ -62,7 +62,9 @@ impl std::str::FromStr for ViewMode {
             "mc" => Ok(ViewMode::Mc),
             "progressive" | "reference" => Ok(ViewMode::Progressive),
             "prefiltered" => Ok(ViewMode::Prefiltered),
-            _ => Err(format!("unknown view mode '{s}' (expected mc, progressive or prefiltered)")),
+            _ => Err(format!(
+                "unknown view mode '{s}' (expected mc, progressive or prefiltered)"
+            )),
         }
     }
 }

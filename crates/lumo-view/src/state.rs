@@ -193,13 +193,11 @@ impl ViewerState {
         };
         let (tx, rx) = mpsc::channel();
         let job = spec.clone();
-        let spawned = std::thread::Builder::new()
-            .name("lumo-env-load".into())
-            .spawn(move || {
-                // The receiver may be gone (a newer load replaced it):
-                // nothing to tell then.
-                let _ = tx.send(envload::load(&job));
-            });
+        let spawned = std::thread::Builder::new().name("lumo-env-load".into()).spawn(move || {
+            // The receiver may be gone (a newer load replaced it):
+            // nothing to tell then.
+            let _ = tx.send(envload::load(&job));
+        });
         match spawned {
             Ok(_) => {
                 self.info(format!("loading {}", envload::source_label(&spec.source)));
@@ -251,10 +249,9 @@ impl ViewerState {
     /// runs and tests).
     pub fn wait_environment(&mut self) -> Option<LoadedEnvironment> {
         let p = self.pending.as_ref()?;
-        let result = p
-            .rx
-            .recv()
-            .unwrap_or_else(|_| Err("the loader thread stopped without an answer".into()));
+        let result =
+            p.rx.recv()
+                .unwrap_or_else(|_| Err("the loader thread stopped without an answer".into()));
         self.finish_load(result)
     }
 
