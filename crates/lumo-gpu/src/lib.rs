@@ -20,6 +20,7 @@ pub mod context;
 pub mod display;
 pub mod environment;
 pub mod mesh;
+pub mod prefiltered;
 pub mod render;
 pub mod renderer;
 pub mod shaders;

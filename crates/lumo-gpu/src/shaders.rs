@@ -8,14 +8,17 @@
 //! copied), then the modules a pipeline needs with everything they depend
 //! on, always in the canonical order of [`Module::ALL`] — the order of
 //! lumo-core's own layering (math, colour, the BRDF terms, sampling,
-//! environments, materials, lights, estimators, then the display's tone
-//! map). WGSL itself does not care about declaration order; the fixed
-//! order keeps compositions reproducible and naga's error locations stable.
+//! environments, materials, lights, the bakes' lookups, estimators, then
+//! the display's tone map). WGSL itself does not care about declaration
+//! order; the fixed order keeps compositions reproducible and naga's error
+//! locations stable.
 //!
 //! Adding a shader module touches: the `.wgsl` file, [`Module`] (variant,
 //! `ALL`, `path`, `source`, `deps`), and, for a function with a Rust twin,
 //! its parity test (tests/parity_<concept>.rs, harness in tests/common).
 
+use lumo_core::bake::prefilter::RoughnessMapping;
+use lumo_core::bake::sh;
 use lumo_core::brdf::{BrdfModel, Diffuse, Distribution, Shadowing, MIN_ALPHA, MIN_DOT};
 use lumo_core::color::LUMINANCE_WEIGHTS;
 use lumo_core::environment::cube;
@@ -24,6 +27,8 @@ use lumo_core::tonemap::{self, Tonemap};
 use std::f32::consts::{FRAC_1_PI, FRAC_PI_2, PI, TAU};
 use std::fmt::Write;
 
+use crate::prefiltered;
+use crate::types::roughness_mapping_tag;
 use crate::types::{
     brdf_model_tag, diffuse_tag, distribution_tag, light_kind_tag, shadowing_tag, tonemap_tag, LightKind,
 };
@@ -44,14 +49,17 @@ pub enum Module {
     Environment,
     Material,
     Light,
+    BakeDfg,
+    BakeSh,
     Estimate,
     Mc,
+    Prefiltered,
     Tonemap,
 }
 
 impl Module {
     /// Every module, in composition order.
-    pub const ALL: [Module; 16] = [
+    pub const ALL: [Module; 19] = [
         Module::Math,
         Module::Color,
         Module::BrdfFresnel,
@@ -65,8 +73,11 @@ impl Module {
         Module::Environment,
         Module::Material,
         Module::Light,
+        Module::BakeDfg,
+        Module::BakeSh,
         Module::Estimate,
         Module::Mc,
+        Module::Prefiltered,
         Module::Tonemap,
     ];
 
@@ -87,7 +98,10 @@ impl Module {
             Module::Material => "material.wgsl",
             Module::Light => "light.wgsl",
             Module::Estimate => "estimate/estimate.wgsl",
+            Module::BakeDfg => "bake/dfg.wgsl",
+            Module::BakeSh => "bake/sh.wgsl",
             Module::Mc => "estimate/mc.wgsl",
+            Module::Prefiltered => "estimate/prefiltered.wgsl",
             Module::Tonemap => "tonemap.wgsl",
         }
     }
@@ -109,7 +123,10 @@ impl Module {
             Module::Material => include_str!("../shaders/material.wgsl"),
             Module::Light => include_str!("../shaders/light.wgsl"),
             Module::Estimate => include_str!("../shaders/estimate/estimate.wgsl"),
+            Module::BakeDfg => include_str!("../shaders/bake/dfg.wgsl"),
+            Module::BakeSh => include_str!("../shaders/bake/sh.wgsl"),
             Module::Mc => include_str!("../shaders/estimate/mc.wgsl"),
+            Module::Prefiltered => include_str!("../shaders/estimate/prefiltered.wgsl"),
             Module::Tonemap => include_str!("../shaders/tonemap.wgsl"),
         }
     }
@@ -118,7 +135,7 @@ impl Module {
     pub fn deps(self) -> &'static [Module] {
         use Module::*;
         match self {
-            Math | Color | BrdfModel | EnvironmentCube | Light | Tonemap => &[],
+            Math | Color | BrdfModel | EnvironmentCube | Light | Tonemap | BakeDfg | BakeSh => &[],
             BrdfFresnel | BrdfDistribution | BrdfDiffuse | EnvironmentEquirect | Environment => &[Math],
             BrdfShadowing => &[BrdfDistribution],
             Sampling => &[Math, BrdfDistribution, BrdfShadowing],
@@ -133,6 +150,7 @@ impl Module {
             ],
             Estimate => &[Sampling, Material, Light],
             Mc => &[Sampling, Material, Estimate],
+            Prefiltered => &[Environment, Material, BakeDfg, BakeSh, Estimate],
         }
     }
 }
@@ -188,6 +206,29 @@ pub fn constants() -> Vec<(&'static str, ConstValue)> {
     for t in Tonemap::ALL {
         c.push((tonemap_const_name(t), U32(tonemap_tag(t))));
     }
+    // bake/sh.wgsl's basis constants and clamped-cosine band weights
+    // (Ramamoorthi & Hanrahan 2001, eqs. 3 and 7), prefiltered.wgsl's tags
+    // and fixed array sizes.
+    c.extend([
+        ("SH_Y00", F32(sh::Y00)),
+        ("SH_Y1", F32(sh::Y1)),
+        ("SH_Y2_OFF", F32(sh::Y2_OFF)),
+        ("SH_Y20", F32(sh::Y20)),
+        ("SH_Y22", F32(sh::Y22)),
+        ("SH_A_HAT_0", F32(sh::A_HAT[0])),
+        ("SH_A_HAT_1", F32(sh::A_HAT[1])),
+        ("SH_A_HAT_2", F32(sh::A_HAT[2])),
+        (
+            "ROUGHNESS_MAPPING_LINEAR",
+            U32(roughness_mapping_tag(&RoughnessMapping::Linear)),
+        ),
+        (
+            "ROUGHNESS_MAPPING_TABLE",
+            U32(roughness_mapping_tag(&RoughnessMapping::Table(Vec::new()))),
+        ),
+        ("PREFILTERED_MAX_MIPS", U32(prefiltered::MAX_MIPS as u32)),
+        ("PREFILTERED_MAX_DFG_TABLES", U32(prefiltered::MAX_DFG_TABLES as u32)),
+    ]);
     c.push(("AGX_MIN_EV", F32(tonemap::AGX_MIN_EV)));
     c.push(("AGX_MAX_EV", F32(tonemap::AGX_MAX_EV)));
     // The AgX matrices, column by column (`NAME_C0..C2`).

@@ -154,3 +154,14 @@ pub fn light_kind_tag(k: LightKind) -> u32 {
 pub fn tonemap_tag(t: Tonemap) -> u32 {
     t as u32
 }
+
+/// The u32 tag of a [`RoughnessMapping`](lumo_core::bake::prefilter::RoughnessMapping)'s
+/// kind in WGSL (`ROUGHNESS_MAPPING_*`): 0 Linear, 1 Table (the table itself
+/// travels in `lumo_gpu::prefiltered::GpuRoughnessMapping`).
+pub fn roughness_mapping_tag(m: &lumo_core::bake::prefilter::RoughnessMapping) -> u32 {
+    use lumo_core::bake::prefilter::RoughnessMapping;
+    match m {
+        RoughnessMapping::Linear => 0,
+        RoughnessMapping::Table(_) => 1,
+    }
+}
