@@ -258,11 +258,10 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     scene.height = args.height.unwrap_or(scene.height);
     lumo_io::scene::check_image_size(scene.width, scene.height)?;
     let settings = settings_from(&args)?;
-    if args.device == Device::Gpu && settings.mode != Mode::Mc {
-        return Err(format!(
-            "--device gpu renders the mc mode so far, not {:?} (use --device cpu)",
-            settings.mode
-        ));
+    if args.device == Device::Gpu && settings.mode == Mode::Prefiltered {
+        return Err(
+            "--device gpu renders the mc and reference modes so far, not prefiltered (use --device cpu)".into(),
+        );
     }
     // A KTX2 environment in the prefiltered mode is a baked chain, used as
     // it is; in the other modes (or with a single level) its level 0 is the

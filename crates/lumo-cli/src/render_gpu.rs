@@ -27,7 +27,7 @@ pub fn gpu_render(
     use lumo_gpu::renderer::{RenderOptions, Renderer};
     use lumo_gpu::{DevicePreference, GpuContext};
     check_gpu_flags(args)?;
-    if device == Device::Cpu || (device == Device::Auto && settings.mode != Mode::Mc) {
+    if device == Device::Cpu || (device == Device::Auto && settings.mode == Mode::Prefiltered) {
         return Ok(None);
     }
     let ctx = match GpuContext::new(DevicePreference::Auto) {
@@ -44,22 +44,50 @@ pub fn gpu_render(
         eprintln!("lumo: rendering on {}", ctx.describe());
     }
     let genv = lumo_gpu::environment::GpuEnvironment::upload(&ctx, env);
+    let reference = settings.mode == Mode::Reference;
+    // The reference mode's --spp is the total per pixel, as on the CPU: half
+    // environment, half BRDF samples, in frames of at most 64 + 64 (each
+    // frame a new set of rotations and sub-pixel positions) unless --frames
+    // says how many.
+    let (mc, frames) = if reference {
+        let total = settings.reference_spp.max(2);
+        let frames = if args.frames > 1 {
+            args.frames
+        } else {
+            total.div_ceil(128)
+        };
+        let per_lobe = (total / (2 * frames)).max(1);
+        let mut mc = settings.mc;
+        mc.diffuse_samples = per_lobe;
+        mc.specular_samples = per_lobe;
+        (mc, frames)
+    } else {
+        (settings.mc, args.frames)
+    };
     let opts = RenderOptions {
-        mc: settings.mc,
-        progressive: args.frames > 1,
+        mc,
+        progressive: frames > 1,
         prepass: !args.no_prepass,
         seed: settings.seed,
     };
     let rendered = Renderer::new(&ctx, scene, &genv, opts).and_then(|mut r| {
+        if reference {
+            r.set_reference(&ctx, Some(env))?;
+        }
         let mut gpu_ms = 0.0;
-        for _ in 0..args.frames {
+        for _ in 0..frames {
             r.render_frame(&ctx);
             gpu_ms += r.stats(&ctx).gpu_ms.unwrap_or(0.0);
         }
-        if !quiet && args.frames > 1 {
+        if !quiet && frames > 1 {
             eprintln!(
-                "lumo: {} progressive frames (unfiltered lookups), {} samples per pixel, {:.1} ms GPU time per frame",
+                "lumo: {} progressive {} frames, {} samples per pixel, {:.1} ms GPU time per frame",
                 r.frames(),
+                if reference {
+                    "reference (MIS)"
+                } else {
+                    "mc (unfiltered lookups)"
+                },
                 r.samples_per_pixel(),
                 gpu_ms / r.frames() as f64
             );

@@ -57,7 +57,7 @@ fn gpu_progressive_render_matches_the_cpu_reference() {
     ok(&o);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("rendering on"), "names the adapter: {err}");
-    assert!(err.contains("64 progressive frames"), "{err}");
+    assert!(err.contains("64 progressive mc"), "{err}");
     let c = lumo_io::exr::read_exr(&d.join("cpu.exr")).unwrap();
     let g = lumo_io::exr::read_exr(&d.join("gpu.exr")).unwrap();
     let e = compare(&g, &c).unwrap();
@@ -66,6 +66,44 @@ fn gpu_progressive_render_matches_the_cpu_reference() {
     // the 64-sphere grid's 1024 samples per pixel on each side (≈1 % each
     // on this smooth map) and the half-float cube vs the bilinear equirect
     // (≈0.2 %).
+    assert!(e.relative_rmse < 0.03, "{e:?}");
+    assert!(e.mean_bias.abs() < 0.005, "{e:?}");
+}
+
+/// `--mode reference --device gpu`: the GPU twin of the reference estimator
+/// (MIS of environment and BRDF sampling) against the CPU's reference at the
+/// same total samples per pixel. On the smooth `axes` map: on the sky the
+/// mirror spheres' one-pixel sun glints dominate any whole-image RMSE
+/// (tests/progressive.rs in lumo-gpu measures the sky on rough spheres).
+#[test]
+fn gpu_reference_mode_matches_the_cpu_reference() {
+    let d = scratch("reference");
+    let common = [
+        "render",
+        "--mode",
+        "reference",
+        "--env",
+        "axes",
+        "--width",
+        "128",
+        "--height",
+        "128",
+        "--spp",
+        "1024",
+        "-q",
+    ];
+    let mut cpu = common.to_vec();
+    cpu.extend(["-o", "cpu.exr"]);
+    ok(&lumo(&d, &cpu));
+    let mut gpu = common.to_vec();
+    gpu.extend(["--device", "gpu", "-o", "gpu.exr"]);
+    ok(&lumo(&d, &gpu));
+    let c = lumo_io::exr::read_exr(&d.join("cpu.exr")).unwrap();
+    let g = lumo_io::exr::read_exr(&d.join("gpu.exr")).unwrap();
+    let e = compare(&g, &c).unwrap();
+    eprintln!("axes, GPU reference 1024 spp (8 frames of 64+64) vs CPU reference 1024 spp: {e:?}");
+    // Two independent 1024-sample estimates (≈1 % each, as the mc test
+    // above) and the same conventions: well under 3 %, bias under 0.5 %.
     assert!(e.relative_rmse < 0.03, "{e:?}");
     assert!(e.mean_bias.abs() < 0.005, "{e:?}");
 }

@@ -35,9 +35,11 @@ use lumo_core::scene::Scene;
 /// The render pass's shader: the library modules it needs, then
 /// shaders/render/mc.wgsl.
 pub fn mc_shader_source() -> String {
-    let mut s = shaders::compose(&[Module::Mc, Module::Environment]);
+    let mut s = shaders::compose(&[Module::Mc, Module::Environment, Module::EnvironmentEquirect]);
     s.push_str("\n// ---- shaders/render/mc.wgsl ----\n");
     s.push_str(include_str!("../shaders/render/mc.wgsl"));
+    s.push_str("\n// ---- shaders/render/reference.wgsl ----\n");
+    s.push_str(include_str!("../shaders/render/reference.wgsl"));
     s
 }
 
@@ -69,6 +71,15 @@ pub struct RenderGlobals {
     pub acc_weight: f32,
     pub light_count: u32,
     pub mesh_scale: f32,
+    /// 0 mc, 1 reference (`renderer::Shading`).
+    pub shading: u32,
+    pub env_width: u32,
+    pub env_height: u32,
+    pub env_uv_scale: f32,
+    pub env_texels_offset: u32,
+    pub env_weights_offset: u32,
+    pub env_conditional_offset: u32,
+    pub env_marginal_offset: u32,
     pub _pad1: u32,
 }
 
@@ -132,6 +143,14 @@ pub fn globals(
         acc_weight: 1.0,
         light_count: scene.lights.len() as u32,
         mesh_scale: 1.0,
+        shading: 0,
+        env_width: 0,
+        env_height: 0,
+        env_uv_scale: 0.0,
+        env_texels_offset: 0,
+        env_weights_offset: 0,
+        env_conditional_offset: 0,
+        env_marginal_offset: 0,
         _pad1: 0,
     }
 }
@@ -210,6 +229,48 @@ pub fn material_data(scene: &Scene) -> (Vec<GpuSurfacePoint>, Vec<GpuMaterialMas
         texels.push(0.0);
     }
     (mats, masks, texels)
+}
+
+/// The reference mode's `env_tables` (render/reference.wgsl): the
+/// equirect's RGB texels, then the importance sampler's weights,
+/// conditional CDFs and marginal CDF, and the Globals fields that locate
+/// them. `None` when the tables exceed `max_bytes` (a storage binding's limit).
+pub fn reference_tables(
+    env: &lumo_core::environment::Environment,
+    max_bytes: u64,
+) -> Option<(Vec<f32>, [u32; 7], f32)> {
+    let (w, h, weights, conditional, marginal, uv_scale) = env.sampler.tables();
+    let img = env.equirect.image();
+    if (img.width, img.height) != (w, h) {
+        return None;
+    }
+    let total = 3 * w * h + weights.len() + conditional.len() + marginal.len();
+    if (total as u64) * 4 > max_bytes || total >= u32::MAX as usize {
+        return None;
+    }
+    let mut data = Vec::with_capacity(total);
+    for p in &img.pixels {
+        data.extend_from_slice(&p.to_array());
+    }
+    let weights_offset = data.len() as u32;
+    data.extend_from_slice(weights);
+    let conditional_offset = data.len() as u32;
+    data.extend_from_slice(conditional);
+    let marginal_offset = data.len() as u32;
+    data.extend_from_slice(marginal);
+    Some((
+        data,
+        [
+            w as u32,
+            h as u32,
+            0,
+            weights_offset,
+            conditional_offset,
+            marginal_offset,
+            0,
+        ],
+        uv_scale,
+    ))
 }
 
 /// The lights' storage buffer contents (at least one element).

@@ -180,3 +180,56 @@ fn progressive_frames_converge_to_the_cpu_reference() {
     }
     assert!(errors[3] < 0.02, "64 frames: {errors:?}");
 }
+
+/// The GPU reference estimator (MIS of environment importance sampling and
+/// BRDF sampling, render/reference.wgsl) on the built-in sky — a sun 10⁴
+/// times the sky in 1° — where unfiltered mc would need millions of samples:
+/// progressive frames converge to lumo-cpu's reference render at 1/√N.
+#[test]
+fn gpu_reference_converges_to_the_cpu_reference_under_a_sun() {
+    use lumo_gpu::renderer::Shading;
+    let ctx = context();
+    let env = Environment::from_equirect(builtin_image("sky").unwrap(), 30.0, 1.0);
+    let genv = GpuEnvironment::upload(&ctx, &env);
+    let s = three_spheres(96, 72);
+    let settings = RenderSettings {
+        mode: Mode::Reference,
+        reference_spp: 4096,
+        seed: 11,
+        ..RenderSettings::default()
+    };
+    let reference = lumo_cpu::render(&s, &env, &settings, &|_| {});
+    let pixels = interior(&s);
+    let opts = RenderOptions {
+        mc: mc(8),
+        progressive: true,
+        prepass: true,
+        seed: 5,
+    };
+    let mut r = Renderer::new(&ctx, &s, &genv, opts).unwrap();
+    r.set_reference(&ctx, Some(&env)).unwrap();
+    assert_eq!(r.shading(), Shading::Reference);
+    let mut errors = Vec::new();
+    let mut done = 0;
+    for frames in [1u32, 4, 16, 64] {
+        while done < frames {
+            r.render_frame(&ctx);
+            done += 1;
+        }
+        let img = r.read_image(&ctx).unwrap();
+        let e = rel_rmse(&img, &reference, &pixels);
+        eprintln!("sky, GPU reference {frames:>3} frames × 8+8: relative RMSE {e:.4} vs CPU reference 4096 spp");
+        errors.push(e);
+    }
+    // Sun glints make the error heavy-tailed at low counts (measured on
+    // lavapipe: 12.8, 13.5, 6.1, 1.9 % at 1, 4, 16, 64 frames), so the test
+    // holds the trend over 64× the samples (1/8 expected, < 0.35 allowed)
+    // and the end point (the CPU reference's own noise is part of it).
+    assert!(errors[3] < 0.35 * errors[0], "error did not fall: {errors:?}");
+    assert!(errors[3] < 0.03, "64 frames: {errors:?}");
+    // Back to mc: the same renderer, the first frame is render_mc's again.
+    r.set_reference(&ctx, None).unwrap();
+    r.render_frame(&ctx);
+    let single = render_mc(&ctx, &s, &genv, &mc(8), 5).unwrap();
+    assert_eq!(r.read_image(&ctx).unwrap().pixels, single.pixels);
+}

@@ -138,6 +138,19 @@ fn render_shader_validates_and_host_structs_match() {
         ("seed", offset_of!(RenderGlobals, seed)),
         ("jitter", offset_of!(RenderGlobals, jitter)),
         ("acc_weight", offset_of!(RenderGlobals, acc_weight)),
+        ("light_count", offset_of!(RenderGlobals, light_count)),
+        ("mesh_scale", offset_of!(RenderGlobals, mesh_scale)),
+        ("shading", offset_of!(RenderGlobals, shading)),
+        ("env_width", offset_of!(RenderGlobals, env_width)),
+        ("env_height", offset_of!(RenderGlobals, env_height)),
+        ("env_uv_scale", offset_of!(RenderGlobals, env_uv_scale)),
+        ("env_texels_offset", offset_of!(RenderGlobals, env_texels_offset)),
+        ("env_weights_offset", offset_of!(RenderGlobals, env_weights_offset)),
+        (
+            "env_conditional_offset",
+            offset_of!(RenderGlobals, env_conditional_offset),
+        ),
+        ("env_marginal_offset", offset_of!(RenderGlobals, env_marginal_offset)),
     ] {
         assert_eq!(off(name), rust, "Globals.{name}");
     }

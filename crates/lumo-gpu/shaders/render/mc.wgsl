@@ -40,8 +40,22 @@ struct Globals {
     // sphere (mesh::circumscribe_scale): every pixel the sphere covers is
     // rasterised, and the fragment shader decides coverage by ray.
     mesh_scale: f32,
-    _pad4: u32,
+    // SHADING_MC or SHADING_REFERENCE (render/reference.wgsl).
+    shading: u32,
+    // The reference mode's equirect and importance tables in env_tables.
+    env_width: u32,
+    env_height: u32,
+    env_uv_scale: f32,
+    env_texels_offset: u32,
+    env_weights_offset: u32,
+    env_conditional_offset: u32,
+    env_marginal_offset: u32,
+    _pad5: u32,
 }
+
+// Globals.shading (lumo_gpu::renderer::Shading).
+const SHADING_MC: u32 = 0u;
+const SHADING_REFERENCE: u32 = 1u;
 
 // Rotation dimension ids, as lumo-cpu's.
 const DIM_DIFFUSE: u32 = 1u;
@@ -203,6 +217,9 @@ fn background_fs(in: BackgroundOut) -> @location(0) vec4<f32> {
     // Fragment coordinates are pixel centres (x + ½, y + ½), y down; the
     // frame's jitter moves the sample inside the pixel. Alpha 0: background.
     let d = render_camera_direction(in.clip.xy + globals.jitter);
+    if globals.shading == SHADING_REFERENCE {
+        return vec4<f32>(reference_radiance(d), 0.0);
+    }
     return vec4<f32>(render_env_radiance(d, 0.0), 0.0);
 }
 
@@ -344,7 +361,12 @@ fn sphere_fs(in: SphereOut) -> @location(0) vec4<f32> {
     let sf = estimate_shading_frame(n, wo);
     let sp = render_material_at(in.material, n);
     let px = vec2<u32>(in.clip.xy);
-    var c = render_mc_shade(sp, sf, px);
+    var c: vec3<f32>;
+    if globals.shading == SHADING_REFERENCE {
+        c = render_reference_shade(sp, sf, px);
+    } else {
+        c = render_mc_shade(sp, sf, px);
+    }
     // estimate::punctual, light 0 first as in Rust.
     for (var i = 0u; i < globals.light_count; i++) {
         c += estimate_punctual_one(lights[i], sp, sf, p);

@@ -56,8 +56,8 @@ use lumo_core::sampling::{radical_inverse, radical_inverse_base2};
 use lumo_core::scene::Scene;
 use pipelines::Pipelines;
 use resources::{
-    mesh_buffers, queries, read_buffer, scene_data, targets, AccumulateUniform, EnvParts, Queries, SceneData, Targets,
-    RESOLVE_BYTES, RESOLVE_OCCLUSION, RESOLVE_STATS, RESOLVE_TS, TS_BEGIN, TS_END,
+    mesh_buffers, queries, read_buffer, scene_data, targets, AccumulateUniform, EnvParts, Queries, ReferenceTables,
+    SceneData, Targets, RESOLVE_BYTES, RESOLVE_OCCLUSION, RESOLVE_STATS, RESOLVE_TS, TS_BEGIN, TS_END,
 };
 use wgpu::util::DeviceExt;
 
@@ -137,6 +137,23 @@ pub struct Renderer {
     tessellation: (u32, u32),
     /// Built by [`Renderer::with_mesh`]: keep its tessellation.
     fixed_mesh: bool,
+    /// The reference mode's tables, when [`Shading::Reference`] is on.
+    reference: ReferenceTables,
+}
+
+/// What the shading pass estimates per pixel and frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Shading {
+    /// The lecture's mc estimator (uniform or cosine diffuse + GGX specular
+    /// samples, filtered lookups unless progressive).
+    #[default]
+    Mc,
+    /// lumo-core's reference estimator: multi-sample MIS of environment
+    /// importance sampling (`RenderOptions::mc.diffuse_samples` per frame)
+    /// and BRDF sampling (`specular_samples`), ground-truth radiance from
+    /// the full-resolution equirect. With `progressive` it converges to
+    /// `lumo render --mode reference`.
+    Reference,
 }
 
 impl Renderer {
@@ -199,7 +216,8 @@ impl Renderer {
         let pipelines = Pipelines::new(ctx, count_invocations)?;
         let (vertices, indices, index_count) = mesh_buffers(ctx, segments, rings);
         let env = EnvParts::of(env);
-        let data = scene_data(ctx, &pipelines, scene, &env, &opts);
+        let reference = ReferenceTables::none(ctx);
+        let data = scene_data(ctx, &pipelines, scene, &env, &opts, &reference);
         let targets = targets(ctx, &pipelines, scene.width as u32, scene.height as u32);
         let queries = queries(ctx);
         Ok(Renderer {
@@ -217,6 +235,7 @@ impl Renderer {
             current: 0,
             tessellation: (segments, rings),
             fixed_mesh: false,
+            reference,
         })
     }
 
@@ -249,8 +268,41 @@ impl Renderer {
         Ok(())
     }
 
+    /// Shade with the reference estimator of `env` (the lumo-core
+    /// environment the renderer's GPU environment was uploaded from: its
+    /// equirect and importance tables go to the GPU), or, `None`, with mc.
+    /// Restarts accumulation. Call again after `set_environment`.
+    pub fn set_reference(
+        &mut self,
+        ctx: &GpuContext,
+        env: Option<&lumo_core::environment::Environment>,
+    ) -> Result<(), GpuError> {
+        self.reference = match env {
+            Some(e) => ReferenceTables::upload(ctx, e)?,
+            None => ReferenceTables::none(ctx),
+        };
+        self.rebuild(ctx);
+        Ok(())
+    }
+
+    /// The shading in use.
+    pub fn shading(&self) -> Shading {
+        if self.reference.active {
+            Shading::Reference
+        } else {
+            Shading::Mc
+        }
+    }
+
     fn rebuild(&mut self, ctx: &GpuContext) {
-        self.data = scene_data(ctx, &self.pipelines, &self.scene, &self.env, &self.opts);
+        self.data = scene_data(
+            ctx,
+            &self.pipelines,
+            &self.scene,
+            &self.env,
+            &self.opts,
+            &self.reference,
+        );
         self.reset();
     }
 

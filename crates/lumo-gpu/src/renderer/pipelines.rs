@@ -130,6 +130,7 @@ impl Pipelines {
                 storage_entry(4, true),
                 storage_entry(5, true),
                 storage_entry(6, true),
+                storage_entry(7, true),
             ],
         });
         let counts_layout = count_invocations.then(|| {

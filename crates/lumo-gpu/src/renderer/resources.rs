@@ -61,19 +61,84 @@ pub(super) struct SceneData {
     pub(super) bind: wgpu::BindGroup,
 }
 
+/// The reference mode's tables on the GPU (binding 7) and where they lie;
+/// a one-element buffer and `shading` 0 in mc mode.
+pub(super) struct ReferenceTables {
+    pub(super) buffer: wgpu::Buffer,
+    /// Globals' env_width, env_height, env_texels_offset, env_weights_offset,
+    /// env_conditional_offset, env_marginal_offset (index 6 unused).
+    pub(super) layout: [u32; 7],
+    pub(super) uv_scale: f32,
+    pub(super) active: bool,
+}
+
+impl ReferenceTables {
+    pub(super) fn none(ctx: &GpuContext) -> ReferenceTables {
+        ReferenceTables {
+            buffer: ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("lumo reference tables (none)"),
+                contents: bytemuck::bytes_of(&0.0f32),
+                usage: wgpu::BufferUsages::STORAGE,
+            }),
+            layout: [0; 7],
+            uv_scale: 0.0,
+            active: false,
+        }
+    }
+
+    pub(super) fn upload(
+        ctx: &GpuContext,
+        env: &lumo_core::environment::Environment,
+    ) -> Result<ReferenceTables, GpuError> {
+        let max = ctx.device.limits().max_storage_buffer_binding_size;
+        let (data, layout, uv_scale) = render::reference_tables(env, max).ok_or_else(|| {
+            GpuError::Render(format!(
+                "the environment ({}x{}) is too large for the GPU reference mode's tables ({} MiB at most)",
+                env.equirect.width(),
+                env.equirect.height(),
+                max >> 20
+            ))
+        })?;
+        Ok(ReferenceTables {
+            buffer: ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("lumo reference tables"),
+                contents: bytemuck::cast_slice(&data),
+                usage: wgpu::BufferUsages::STORAGE,
+            }),
+            layout,
+            uv_scale,
+            active: true,
+        })
+    }
+}
+
 pub(super) fn scene_data(
     ctx: &GpuContext,
     pipelines: &Pipelines,
     scene: &Scene,
     env: &EnvParts,
     opts: &RenderOptions,
+    tables: &ReferenceTables,
 ) -> SceneData {
     let device = &ctx.device;
     let mut mc = opts.mc;
     if opts.progressive {
         mc.filtered = false;
     }
-    let base = render::globals(scene, env.size, env.rotation_deg, env.intensity, &mc, opts.seed);
+    let mut base = render::globals(scene, env.size, env.rotation_deg, env.intensity, &mc, opts.seed);
+    if tables.active {
+        base.shading = 1;
+        [
+            base.env_width,
+            base.env_height,
+            base.env_texels_offset,
+            base.env_weights_offset,
+            base.env_conditional_offset,
+            base.env_marginal_offset,
+            _,
+        ] = tables.layout;
+        base.env_uv_scale = tables.uv_scale;
+    }
     let globals = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("lumo render globals"),
         contents: bytemuck::bytes_of(&base),
@@ -137,6 +202,10 @@ pub(super) fn scene_data(
             wgpu::BindGroupEntry {
                 binding: 6,
                 resource: lights.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 7,
+                resource: tables.buffer.as_entire_binding(),
             },
         ],
     });
