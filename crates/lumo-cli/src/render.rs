@@ -258,11 +258,6 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     scene.height = args.height.unwrap_or(scene.height);
     lumo_io::scene::check_image_size(scene.width, scene.height)?;
     let settings = settings_from(&args)?;
-    if args.device == Device::Gpu && settings.mode == Mode::Prefiltered {
-        return Err(
-            "--device gpu renders the mc and reference modes so far, not prefiltered (use --device cpu)".into(),
-        );
-    }
     // A KTX2 environment in the prefiltered mode is a baked chain, used as
     // it is; in the other modes (or with a single level) its level 0 is the
     // environment.
@@ -346,13 +341,14 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     });
     // A GPU render of a PNG comes back tone mapped by the GPU's display pass
     // (the same WGSL tone mappers, byte-equal to lumo-core's).
-    let (img, display) = match crate::render_gpu::gpu_render(&args, &scene, &env, &settings, &exposure, &output)? {
-        Some(r) => r,
-        None => (
-            pool.install(|| lumo_cpu::render_with(&scene, &env, ibl.as_ref(), &settings, &progress)),
-            None,
-        ),
-    };
+    let (img, display) =
+        match crate::render_gpu::gpu_render(&args, &scene, &env, ibl.as_ref(), &settings, &exposure, &output)? {
+            Some(r) => r,
+            None => (
+                pool.install(|| lumo_cpu::render_with(&scene, &env, ibl.as_ref(), &settings, &progress)),
+                None,
+            ),
+        };
     bar.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
     match display {

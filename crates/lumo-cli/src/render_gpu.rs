@@ -1,6 +1,7 @@
 //! `lumo render --device gpu|auto`: the wgpu renderer behind the CLI.
 
 use crate::render::{Device, RenderArgs};
+use lumo_core::estimate::prefiltered::PrefilteredIbl;
 use lumo_core::image::Image;
 use lumo_core::scene::Scene;
 use lumo_core::sensor::Exposure;
@@ -18,6 +19,7 @@ pub fn gpu_render(
     args: &RenderArgs,
     scene: &Scene,
     env: &lumo_core::environment::Environment,
+    ibl: Option<&PrefilteredIbl>,
     settings: &RenderSettings,
     exposure: &Exposure,
     output: &Path,
@@ -27,7 +29,7 @@ pub fn gpu_render(
     use lumo_gpu::renderer::{RenderOptions, Renderer};
     use lumo_gpu::{DevicePreference, GpuContext};
     check_gpu_flags(args)?;
-    if device == Device::Cpu || (device == Device::Auto && settings.mode == Mode::Prefiltered) {
+    if device == Device::Cpu {
         return Ok(None);
     }
     let ctx = match GpuContext::new(DevicePreference::Auto) {
@@ -61,6 +63,15 @@ pub fn gpu_render(
         mc.diffuse_samples = per_lobe;
         mc.specular_samples = per_lobe;
         (mc, frames)
+    } else if settings.mode == Mode::Prefiltered {
+        // No sampling in the shading: frames only move the sample inside the
+        // pixel, as lumo-cpu's sub-pixel positions (16 by default).
+        let frames = if args.frames > 1 {
+            args.frames
+        } else {
+            settings.reference_spp.max(1)
+        };
+        (settings.mc, frames)
     } else {
         (settings.mc, args.frames)
     };
@@ -74,6 +85,9 @@ pub fn gpu_render(
         if reference {
             r.set_reference(&ctx, Some(env))?;
         }
+        if let Some(ibl) = ibl.filter(|_| settings.mode == Mode::Prefiltered) {
+            r.set_prefiltered(&ctx, Some((ibl, scene.environment.rotation_deg)))?;
+        }
         let mut gpu_ms = 0.0;
         for _ in 0..frames {
             r.render_frame(&ctx);
@@ -83,10 +97,10 @@ pub fn gpu_render(
             eprintln!(
                 "lumo: {} progressive {} frames, {} samples per pixel, {:.1} ms GPU time per frame",
                 r.frames(),
-                if reference {
-                    "reference (MIS)"
-                } else {
-                    "mc (unfiltered lookups)"
+                match settings.mode {
+                    Mode::Reference => "reference (MIS)",
+                    Mode::Prefiltered => "prefiltered",
+                    Mode::Mc => "mc (unfiltered lookups)",
                 },
                 r.samples_per_pixel(),
                 gpu_ms / r.frames() as f64
@@ -132,6 +146,7 @@ pub fn gpu_render(
     args: &RenderArgs,
     _scene: &Scene,
     _env: &lumo_core::environment::Environment,
+    _ibl: Option<&PrefilteredIbl>,
     _settings: &RenderSettings,
     _exposure: &Exposure,
     _output: &Path,

@@ -108,6 +108,41 @@ fn gpu_reference_mode_matches_the_cpu_reference() {
     assert!(e.mean_bias.abs() < 0.005, "{e:?}");
 }
 
+/// `--mode prefiltered --device gpu`: the split sum on the GPU (the CPU's
+/// in-memory bake uploaded) against the CPU's prefiltered render; both
+/// average 16 sub-pixel positions (stratified on the CPU, Halton frames on
+/// the GPU), so they differ at silhouettes and by the GPU's half floats.
+#[test]
+fn gpu_prefiltered_mode_matches_the_cpu() {
+    let d = scratch("prefiltered");
+    let common = [
+        "render",
+        "--mode",
+        "prefiltered",
+        "--env",
+        "axes",
+        "--width",
+        "128",
+        "--height",
+        "128",
+        "-q",
+    ];
+    let mut cpu = common.to_vec();
+    cpu.extend(["-o", "cpu.exr"]);
+    ok(&lumo(&d, &cpu));
+    let mut gpu = common.to_vec();
+    gpu.extend(["--device", "gpu", "-o", "gpu.exr"]);
+    ok(&lumo(&d, &gpu));
+    let c = lumo_io::exr::read_exr(&d.join("cpu.exr")).unwrap();
+    let g = lumo_io::exr::read_exr(&d.join("gpu.exr")).unwrap();
+    let e = compare(&g, &c).unwrap();
+    eprintln!("axes, GPU prefiltered vs CPU prefiltered (16 sub-pixel positions each): {e:?}");
+    // Measured on lavapipe: 1.8 % (silhouette pixels), median 0.24 %, bias −0.03 %.
+    assert!(e.relative_rmse < 0.03, "{e:?}");
+    assert!(e.median_relative < 0.003, "{e:?}");
+    assert!(e.mean_bias.abs() < 0.003, "{e:?}");
+}
+
 #[test]
 fn gpu_only_options_need_the_gpu() {
     let d = scratch("flags");

@@ -35,7 +35,12 @@ use lumo_core::scene::Scene;
 /// The render pass's shader: the library modules it needs, then
 /// shaders/render/mc.wgsl.
 pub fn mc_shader_source() -> String {
-    let mut s = shaders::compose(&[Module::Mc, Module::Environment, Module::EnvironmentEquirect]);
+    let mut s = shaders::compose(&[
+        Module::Mc,
+        Module::Environment,
+        Module::EnvironmentEquirect,
+        Module::Prefiltered,
+    ]);
     s.push_str("\n// ---- shaders/render/mc.wgsl ----\n");
     s.push_str(include_str!("../shaders/render/mc.wgsl"));
     s.push_str("\n// ---- shaders/render/reference.wgsl ----\n");
@@ -71,7 +76,7 @@ pub struct RenderGlobals {
     pub acc_weight: f32,
     pub light_count: u32,
     pub mesh_scale: f32,
-    /// 0 mc, 1 reference (`renderer::Shading`).
+    /// 0 mc, 1 reference, 2 prefiltered (`renderer::Shading`).
     pub shading: u32,
     pub env_width: u32,
     pub env_height: u32,

@@ -56,6 +56,32 @@ struct Globals {
 // Globals.shading (lumo_gpu::renderer::Shading).
 const SHADING_MC: u32 = 0u;
 const SHADING_REFERENCE: u32 = 1u;
+const SHADING_PREFILTERED: u32 = 2u;
+
+// The prefiltered mode's resources (estimate/prefiltered.wgsl; host
+// lumo_gpu::prefiltered::GpuPrefiltered, a 1-texel stand-in otherwise).
+@group(0) @binding(8) var<uniform> prefiltered: PrefilteredParams;
+@group(0) @binding(9) var<storage, read> dfg_texels: array<vec4<f32>>;
+@group(0) @binding(10) var prefiltered_cube: texture_cube<f32>;
+@group(0) @binding(11) var prefiltered_sampler: sampler;
+
+// estimate::prefiltered::shade through the bindings: the fetch sequence of
+// estimate/prefiltered.wgsl's header.
+fn render_prefiltered_shade(sp: SurfacePoint, sf: ShadingFrame) -> vec3<f32> {
+    let r = prefiltered_lookup_dir(prefiltered, sf);
+    let taps = prefiltered_dfg_taps(prefiltered.dfg, sp, sf);
+    var fetch: PrefilteredFetch;
+    fetch.specular = textureSampleLevel(prefiltered_cube, prefiltered_sampler, r,
+        prefiltered_lod(prefiltered.mapping, sp.roughness)).xyz * prefiltered.intensity;
+    if sp.clearcoat > 0.0 {
+        fetch.coat = textureSampleLevel(prefiltered_cube, prefiltered_sampler, r,
+            prefiltered_lod(prefiltered.mapping, 0.0)).xyz * prefiltered.intensity;
+    }
+    fetch.irradiance = prefiltered_irradiance(prefiltered, sf.frame.n);
+    fetch.dfg = dfg_lookup(taps, dfg_texels[taps.i00].xyz, dfg_texels[taps.i10].xyz,
+        dfg_texels[taps.i01].xyz, dfg_texels[taps.i11].xyz);
+    return prefiltered_shade(sp, sf, fetch, prefiltered.multiscatter != 0u);
+}
 
 // Rotation dimension ids, as lumo-cpu's.
 const DIM_DIFFUSE: u32 = 1u;
@@ -364,6 +390,8 @@ fn sphere_fs(in: SphereOut) -> @location(0) vec4<f32> {
     var c: vec3<f32>;
     if globals.shading == SHADING_REFERENCE {
         c = render_reference_shade(sp, sf, px);
+    } else if globals.shading == SHADING_PREFILTERED {
+        c = render_prefiltered_shade(sp, sf);
     } else {
         c = render_mc_shade(sp, sf, px);
     }

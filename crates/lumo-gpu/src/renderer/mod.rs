@@ -47,6 +47,7 @@ pub use resources::front_to_back;
 
 use crate::environment::GpuEnvironment;
 use crate::mesh;
+use crate::prefiltered::GpuPrefiltered;
 use crate::render::{self, RenderGlobals};
 use crate::{GpuContext, GpuError};
 use lumo_core::estimate::mc::McOptions;
@@ -56,8 +57,8 @@ use lumo_core::sampling::{radical_inverse, radical_inverse_base2};
 use lumo_core::scene::Scene;
 use pipelines::Pipelines;
 use resources::{
-    mesh_buffers, queries, read_buffer, scene_data, targets, AccumulateUniform, EnvParts, Queries, ReferenceTables,
-    SceneData, Targets, RESOLVE_BYTES, RESOLVE_OCCLUSION, RESOLVE_STATS, RESOLVE_TS, TS_BEGIN, TS_END,
+    mesh_buffers, no_prefiltered, queries, read_buffer, scene_data, targets, AccumulateUniform, EnvParts, Queries,
+    ReferenceTables, SceneData, Targets, RESOLVE_BYTES, RESOLVE_OCCLUSION, RESOLVE_STATS, RESOLVE_TS, TS_BEGIN, TS_END,
 };
 use wgpu::util::DeviceExt;
 
@@ -139,6 +140,9 @@ pub struct Renderer {
     fixed_mesh: bool,
     /// The reference mode's tables, when [`Shading::Reference`] is on.
     reference: ReferenceTables,
+    /// The prefiltered mode's IBL (a stand-in unless [`Shading::Prefiltered`]).
+    prefiltered: GpuPrefiltered,
+    shading: Shading,
 }
 
 /// What the shading pass estimates per pixel and frame.
@@ -154,6 +158,9 @@ pub enum Shading {
     /// the full-resolution equirect. With `progressive` it converges to
     /// `lumo render --mode reference`.
     Reference,
+    /// lumo-core's prefiltered estimator (split sum from a baked IBL: GGX
+    /// prefiltered cube, SH9 irradiance, DFG tables), no sampling.
+    Prefiltered,
 }
 
 impl Renderer {
@@ -217,7 +224,17 @@ impl Renderer {
         let (vertices, indices, index_count) = mesh_buffers(ctx, segments, rings);
         let env = EnvParts::of(env);
         let reference = ReferenceTables::none(ctx);
-        let data = scene_data(ctx, &pipelines, scene, &env, &opts, &reference);
+        let prefiltered = no_prefiltered(ctx)?;
+        let data = scene_data(
+            ctx,
+            &pipelines,
+            scene,
+            &env,
+            &opts,
+            &reference,
+            &prefiltered,
+            Shading::Mc,
+        );
         let targets = targets(ctx, &pipelines, scene.width as u32, scene.height as u32);
         let queries = queries(ctx);
         Ok(Renderer {
@@ -236,6 +253,8 @@ impl Renderer {
             tessellation: (segments, rings),
             fixed_mesh: false,
             reference,
+            prefiltered,
+            shading: Shading::Mc,
         })
     }
 
@@ -281,17 +300,38 @@ impl Renderer {
             Some(e) => ReferenceTables::upload(ctx, e)?,
             None => ReferenceTables::none(ctx),
         };
+        self.shading = if env.is_some() { Shading::Reference } else { Shading::Mc };
+        self.rebuild(ctx);
+        Ok(())
+    }
+
+    /// Shade with the split sum of a baked IBL (its rotation in degrees, as
+    /// it was baked for; `PrefilteredIbl` keeps it private), or, `None`,
+    /// with mc. Restarts accumulation.
+    pub fn set_prefiltered(
+        &mut self,
+        ctx: &GpuContext,
+        ibl: Option<(&lumo_core::estimate::prefiltered::PrefilteredIbl, f32)>,
+    ) -> Result<(), GpuError> {
+        self.prefiltered = match ibl {
+            Some((ibl, rotation_deg)) => GpuPrefiltered::upload(ctx, ibl, rotation_deg)?,
+            None => no_prefiltered(ctx)?,
+        };
+        self.shading = if ibl.is_some() {
+            Shading::Prefiltered
+        } else {
+            Shading::Mc
+        };
+        if ibl.is_some() {
+            self.reference = ReferenceTables::none(ctx);
+        }
         self.rebuild(ctx);
         Ok(())
     }
 
     /// The shading in use.
     pub fn shading(&self) -> Shading {
-        if self.reference.active {
-            Shading::Reference
-        } else {
-            Shading::Mc
-        }
+        self.shading
     }
 
     fn rebuild(&mut self, ctx: &GpuContext) {
@@ -302,6 +342,8 @@ impl Renderer {
             &self.env,
             &self.opts,
             &self.reference,
+            &self.prefiltered,
+            self.shading,
         );
         self.reset();
     }

@@ -5,6 +5,7 @@
 use super::resources::COLOR_FORMAT;
 use super::resources::DEPTH_FORMAT;
 use crate::mesh::{SphereInstance, SphereVertex};
+use crate::prefiltered::GpuPrefiltered;
 use crate::render;
 use crate::{GpuContext, GpuError};
 
@@ -131,7 +132,10 @@ impl Pipelines {
                 storage_entry(5, true),
                 storage_entry(6, true),
                 storage_entry(7, true),
-            ],
+            ]
+            .into_iter()
+            .chain(GpuPrefiltered::layout_entries(8, wgpu::ShaderStages::FRAGMENT))
+            .collect::<Vec<_>>(),
         });
         let counts_layout = count_invocations.then(|| {
             device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {

@@ -2,9 +2,10 @@
 //! frame and running-mean targets, the queries, readback.
 
 use super::pipelines::Pipelines;
-use super::RenderOptions;
+use super::{RenderOptions, Shading};
 use crate::environment::GpuEnvironment;
 use crate::mesh::{self, SphereInstance, SphereMesh};
+use crate::prefiltered::GpuPrefiltered;
 use crate::render::{self, RenderGlobals};
 use crate::{GpuContext, GpuError};
 use bytemuck::{Pod, Zeroable};
@@ -112,6 +113,28 @@ impl ReferenceTables {
     }
 }
 
+/// A stand-in prefiltered IBL (one black texel, no DFG tables) bound when
+/// the prefiltered mode is off: WebGPU has no optional bindings.
+pub(super) fn no_prefiltered(ctx: &GpuContext) -> Result<GpuPrefiltered, GpuError> {
+    use lumo_core::bake::sh::Sh9;
+    use lumo_core::environment::cube::CubeMap;
+    use lumo_core::environment::equirect::Equirect;
+    use lumo_core::estimate::prefiltered::PrefilteredIbl;
+    use lumo_core::image::Image;
+    let img = Image::filled(4, 2, Vec3::ZERO);
+    let cube = CubeMap::from_equirect(&Equirect::new(img), 1);
+    let ibl = PrefilteredIbl::new(
+        cube,
+        Sh9 {
+            coeffs: [Vec3::ZERO; 9],
+        },
+        Vec::new(),
+        0.0,
+        0.0,
+    );
+    GpuPrefiltered::upload(ctx, &ibl, 0.0)
+}
+
 pub(super) fn scene_data(
     ctx: &GpuContext,
     pipelines: &Pipelines,
@@ -119,6 +142,8 @@ pub(super) fn scene_data(
     env: &EnvParts,
     opts: &RenderOptions,
     tables: &ReferenceTables,
+    prefiltered: &GpuPrefiltered,
+    shading: Shading,
 ) -> SceneData {
     let device = &ctx.device;
     let mut mc = opts.mc;
@@ -126,8 +151,12 @@ pub(super) fn scene_data(
         mc.filtered = false;
     }
     let mut base = render::globals(scene, env.size, env.rotation_deg, env.intensity, &mc, opts.seed);
+    base.shading = match shading {
+        Shading::Mc => 0,
+        Shading::Reference => 1,
+        Shading::Prefiltered => 2,
+    };
     if tables.active {
-        base.shading = 1;
         [
             base.env_width,
             base.env_height,
@@ -207,7 +236,10 @@ pub(super) fn scene_data(
                 binding: 7,
                 resource: tables.buffer.as_entire_binding(),
             },
-        ],
+        ]
+        .into_iter()
+        .chain(prefiltered.bind_entries(8))
+        .collect::<Vec<_>>(),
     });
     SceneData {
         base,

@@ -1,0 +1,99 @@
+//! The renderer's prefiltered mode (split sum from a baked IBL) against
+//! lumo-core's `estimate::prefiltered::shade` at every pixel centre's ray
+//! hit: the same estimator through the GPU's half-float cube.
+
+use lumo_core::environment::builtin::builtin_image;
+use lumo_core::environment::Environment;
+use lumo_core::estimate::prefiltered::shade;
+use lumo_core::estimate::ShadingFrame;
+use lumo_core::glam::Vec2;
+use lumo_core::scene::Scene;
+use lumo_gpu::environment::GpuEnvironment;
+use lumo_gpu::renderer::{RenderOptions, Renderer, Shading};
+use lumo_gpu::{DevicePreference, GpuContext};
+
+#[test]
+fn prefiltered_mode_matches_lumo_core_split_sum() {
+    let ctx = GpuContext::new(DevicePreference::Auto).expect("a GPU device (lavapipe in CI)");
+    for (scene_name, multiscatter) in [("spheres", false), ("layered", true)] {
+        let mut s = Scene::builtin(scene_name).unwrap();
+        s.width = 192;
+        s.height = 192;
+        let rotation = 40.0;
+        let env = Environment::from_equirect(builtin_image("sky").unwrap(), rotation, 1.5);
+        let genv = GpuEnvironment::upload(&ctx, &env);
+        let mut ibl = lumo_cpu::bake::bake_ibl(&s, &env, &|_| {});
+        ibl.multiscatter = multiscatter;
+        let mut r = Renderer::new(&ctx, &s, &genv, RenderOptions::default()).unwrap();
+        r.set_prefiltered(&ctx, Some((&ibl, rotation))).unwrap();
+        assert_eq!(r.shading(), Shading::Prefiltered);
+        r.render_frame(&ctx);
+        let img = r.read_image(&ctx).unwrap();
+
+        let rays = s.camera.rays(s.width, s.height);
+        let (mut num, mut den, mut worst, mut n, mut off) = (0.0f64, 0.0f64, 0.0f32, 0, 0);
+        for y in 0..s.height {
+            for x in 0..s.width {
+                let d = rays.direction(x as f32 + 0.5, y as f32 + 0.5);
+                let Some(h) = s.intersect(rays.origin(), d) else {
+                    continue;
+                };
+                // Away from silhouettes (grazing n·v) and mask edges, where
+                // one pixel centre's tiny shift flips the value.
+                if h.normal.dot(-d) < 0.3 {
+                    continue;
+                }
+                let m = &s.materials[h.material].1;
+                let uv = if m.needs_uv() { h.uv() } else { Vec2::ZERO };
+                let want = shade(&ibl, &m.at(uv, s.brdf), &ShadingFrame::new(h.normal, -d));
+                let got = img.get(x, y);
+                num += (got - want).abs().element_sum() as f64;
+                den += want.abs().element_sum() as f64;
+                if !m.needs_uv() {
+                    let rel = (got - want).abs().max_element() / (want.max_element() + 0.01);
+                    worst = worst.max(rel);
+                    off += (rel > 0.01) as usize;
+                }
+                n += 1;
+            }
+        }
+        let mean = num / den;
+        eprintln!(
+            "{scene_name} (multiscatter {multiscatter}): {n} pixels, mean |Δ|/mean {mean:.2e}, worst unmasked rel \
+             {worst:.2e}, {off} pixels > 1 % off"
+        );
+        assert!(n > 3000, "{n}");
+        // Half-float cube texels (4.9e-4) and the filtering hardware's
+        // fixed-point weights (tests/parity_prefiltered.rs: 4e-4 per lookup)
+        // on average; a few mirror pixels next to the sun's disc (contrast
+        // 10⁴ within a texel, where 8-bit filter weights move the value by
+        // ~3 %) are the worst (measured on lavapipe: 3.2 %, 0.17 % of pixels
+        // beyond 1 %).
+        assert!(mean < 2e-3, "{scene_name}: {mean}");
+        assert!(worst < 0.1, "{scene_name}: {worst}");
+        assert!(off * 200 <= n, "{scene_name}: {off} of {n} beyond 1 %");
+    }
+}
+
+/// Leaving the prefiltered mode restores mc exactly.
+#[test]
+fn prefiltered_mode_switches_back() {
+    let ctx = GpuContext::new(DevicePreference::Auto).expect("a GPU device (lavapipe in CI)");
+    let mut s = Scene::spheres();
+    s.width = 64;
+    s.height = 64;
+    let env = Environment::from_equirect(builtin_image("axes").unwrap(), 0.0, 1.0);
+    let genv = GpuEnvironment::upload(&ctx, &env);
+    let ibl = lumo_cpu::bake::bake_ibl(&s, &env, &|_| {});
+    let mut r = Renderer::new(&ctx, &s, &genv, RenderOptions::default()).unwrap();
+    r.render_frame(&ctx);
+    let mc = r.read_image(&ctx).unwrap();
+    r.set_prefiltered(&ctx, Some((&ibl, 0.0))).unwrap();
+    r.render_frame(&ctx);
+    let pre = r.read_image(&ctx).unwrap();
+    assert_ne!(pre.pixels, mc.pixels);
+    r.set_prefiltered(&ctx, None).unwrap();
+    assert_eq!(r.shading(), Shading::Mc);
+    r.render_frame(&ctx);
+    assert_eq!(r.read_image(&ctx).unwrap().pixels, mc.pixels);
+}
