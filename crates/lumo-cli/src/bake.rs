@@ -5,7 +5,7 @@
 use crate::env::sibling;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use lumo_core::bake::prefilter::{default_samples, roughness_for_mip};
+use lumo_core::bake::prefilter::{default_samples_for_roughness, RoughnessMapping};
 use lumo_core::bake::{dfg, sh};
 use lumo_core::brdf::BrdfModel;
 use lumo_core::environment::cube::CubeMap;
@@ -40,6 +40,16 @@ pub struct BakeArgs {
     /// Also write every face of every mip as NAME.mM.fF.exr for inspection.
     #[arg(long)]
     pub faces: bool,
+    /// Number of mips (default: the full chain down to 1²).
+    #[arg(long)]
+    pub mips: Option<usize>,
+    /// Roughness of mip m of M: linear (m/(M-1): lumo, glTF-IBL-Sampler, Bevy)
+    /// or filament (cmgen's m/(M-1) = r(2-r)); written into the KTX2 either way.
+    #[arg(long, default_value = "linear")]
+    pub mapping: String,
+    /// Print the wall time of every stage (read, resample, SH, each mip, LUT, write).
+    #[arg(long)]
+    pub timings: bool,
     #[arg(long)]
     pub threads: Option<usize>,
     #[arg(long, short)]
@@ -74,16 +84,51 @@ pub fn run(args: BakeArgs) -> Result<(), String> {
     if args.samples == Some(0) {
         return Err("--samples must be at least 1".into());
     }
+    let full = args.size.trailing_zeros() as usize + 1;
+    let mips = args.mips.unwrap_or(full);
+    if !(1..=full).contains(&mips) {
+        return Err(format!("--mips {mips} outside 1..{full} for --size {}", args.size));
+    }
+    let mapping = match args.mapping.as_str() {
+        "linear" => RoughnessMapping::Linear,
+        "filament" => RoughnessMapping::filament(mips),
+        m => return Err(format!("unknown --mapping '{m}' (expected linear or filament)")),
+    };
     let source = crate::env::parse_env_arg(&args.env)?;
-    let img = crate::env::load_image(&source)?;
     let pool = crate::render::build_pool(args.threads)?;
     let start = Instant::now();
-    // Resample to the requested size (a source cube at least as fine as the
-    // output keeps the mirror mip sharp), then bake.
-    let src_size = args.size.max(lumo_core::environment::cube_size_for(img.width));
-    let eq = lumo_core::environment::equirect::Equirect::new(img);
-    let src_cube = CubeMap::from_equirect(&eq, src_size);
-    let mips = args.size.trailing_zeros() as usize + 1;
+    let mut stages: Vec<(String, f64)> = Vec::new();
+    let mut lap = Instant::now();
+    let mut stage = |name: String| {
+        stages.push((name, lap.elapsed().as_secs_f64()));
+        lap = Instant::now();
+    };
+    // The source cube: a KTX2's level 0 as it is, or the equirect resampled
+    // to at least the requested size (a source as fine as the output keeps
+    // the mirror mip sharp).
+    let (src_cube, irradiance) = match crate::env::ktx2_source(&source) {
+        Some(path) => {
+            let (cube, _) = lumo_io::ktx2::read_ktx2_cube(path).map_err(|e| e.to_string())?;
+            stage("read".into());
+            let level0 = cube.levels.into_iter().next().ok_or("empty cube")?;
+            let sh = sh::project_cube(&level0);
+            stage("SH".into());
+            let c = CubeMap::with_mips(level0);
+            stage("source mips".into());
+            (c, sh)
+        }
+        None => {
+            let img = crate::env::load_image(&source)?;
+            stage("read".into());
+            let src_size = args.size.max(lumo_core::environment::cube_size_for(img.width));
+            let eq = lumo_core::environment::equirect::Equirect::new(img);
+            let sh = sh::project_equirect(&eq);
+            stage("SH".into());
+            let c = CubeMap::from_equirect(&eq, src_size);
+            stage("equirect to cube".into());
+            (c, sh)
+        }
+    };
     let total: u64 = (0..mips).map(|m| 6 * ((args.size >> m).max(1) as u64).pow(2)).sum();
     let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());
     bar.set_style(
@@ -96,31 +141,37 @@ pub fn run(args: BakeArgs) -> Result<(), String> {
     }
     let cap = args.samples;
     let specular = pool.install(|| {
-        lumo_cpu::bake::prefilter_cube(
+        lumo_cpu::bake::prefilter_cube_mapped(
             &src_cube,
             args.size,
             mips,
+            &mapping,
             &|m| {
-                let n = default_samples(m, mips);
+                let n = default_samples_for_roughness(mapping.roughness(m, mips));
                 cap.map_or(n, |c| n.min(c).max(1))
             },
             &|n| bar.inc(n as u64),
         )
     });
     bar.finish_and_clear();
-    let t_prefilter = start.elapsed().as_secs_f64();
-    let irradiance = sh::project_equirect(&eq);
+    stage(format!("prefilter ({mips} mips)"));
     let lut = pool.install(|| dfg::build(args.lut_size, 1024, args.brdf.distribution(), args.brdf.shadowing()));
-    let secs = start.elapsed().as_secs_f64();
+    stage(format!("DFG {0}x{0}", args.lut_size));
 
-    let mapping = format!(
-        "mip m of {mips} holds perceptual roughness m/{} (alpha = roughness^2)",
-        mips - 1
-    );
-    let mip_roughness: Vec<f32> = (0..mips).map(|m| roughness_for_mip(m, mips)).collect();
+    let mip_roughness: Vec<f32> = (0..mips).map(|m| mapping.roughness(m, mips)).collect();
+    let sentence = match mapping {
+        RoughnessMapping::Linear => format!(
+            "mip m of {mips} holds perceptual roughness m/{} (alpha = roughness^2)",
+            mips - 1
+        ),
+        _ => format!(
+            "mip m of {mips} holds perceptual roughness r with m/{} = r(2 - r) (Filament; alpha = roughness^2)",
+            mips - 1
+        ),
+    };
     let table = lumo_io::ktx2::mip_roughness_value(&mip_roughness);
     let meta = [
-        (lumo_io::ktx2::KEY_ROUGHNESS_MAPPING, mapping.as_str()),
+        (lumo_io::ktx2::KEY_ROUGHNESS_MAPPING, sentence.as_str()),
         (lumo_io::ktx2::KEY_MIP_ROUGHNESS, table.as_str()),
         (
             lumo_io::ktx2::KEY_FILTER,
@@ -129,7 +180,7 @@ pub fn run(args: BakeArgs) -> Result<(), String> {
     ];
     lumo_io::ktx2::write_ktx2_cube(&args.output, &specular, format, &meta).map_err(|e| e.to_string())?;
     let sh_path = sibling(&args.output, ".sh.json");
-    lumo_io::sh_json::write_sh_json(&sh_path, &irradiance, &mapping, &mip_roughness).map_err(|e| e.to_string())?;
+    lumo_io::sh_json::write_sh_json(&sh_path, &irradiance, &sentence, &mip_roughness).map_err(|e| e.to_string())?;
     let lut_img = Image::from_pixels(
         lut.size,
         lut.size,
@@ -147,15 +198,26 @@ pub fn run(args: BakeArgs) -> Result<(), String> {
             }
         }
     }
+    stage("write".into());
+    let secs = start.elapsed().as_secs_f64();
+    if args.timings {
+        for (name, t) in &stages {
+            eprintln!("lumo: {name:>20}: {:7.1} ms", t * 1e3);
+        }
+    }
     if !args.quiet {
+        let t_prefilter = stages
+            .iter()
+            .find(|(n, _)| n.starts_with("prefilter"))
+            .map_or(0.0, |s| s.1);
         eprintln!(
-            "lumo: baked {} ({}², {mips} mips, {}) + {} + {} in {secs:.2} s (prefilter {t_prefilter:.2} s); roughness of mip m = m/{}",
+            "lumo: baked {} ({}², {mips} mips, {}) + {} + {} in {secs:.2} s (prefilter {t_prefilter:.2} s); mip roughness {}",
             args.output.display(),
             args.size,
             args.format,
             sh_path.display(),
             lut_path.display(),
-            mips - 1
+            mip_roughness.iter().map(|r| format!("{r:.3}")).collect::<Vec<_>>().join("/")
         );
     }
     Ok(())

@@ -2,6 +2,7 @@
 //! lumo-cpu together; every formula lives in lumo-core.
 
 mod bake;
+mod bake_check;
 mod bench;
 mod bench_gpu;
 mod compare;
@@ -63,6 +64,8 @@ enum Command {
     Info(info::InfoArgs),
     /// Bake precomputed IBL: prefiltered GGX cube (KTX2), SH irradiance (JSON), DFG table (EXR).
     Bake(bake::BakeArgs),
+    /// Error of each mip of a prefiltered chain (KTX2 or cmgen faces) against its filter's ground truth.
+    BakeCheck(bake_check::BakeCheckArgs),
     /// Benchmark the CPU renderer.
     Bench(bench::BenchArgs),
     /// Error metrics of a linear image against a reference (relative RMSE, bias, ...).
@@ -102,6 +105,7 @@ fn main() -> ExitCode {
         Command::Furnace(a) => furnace::run(a),
         Command::Info(a) => info::run(a),
         Command::Bake(a) => bake::run(a),
+        Command::BakeCheck(a) => bake_check::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Compare(a) => compare::run(a),
         Command::View(a) => view::run(a),

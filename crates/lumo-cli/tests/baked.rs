@@ -299,3 +299,69 @@ fn bad_ktx2_files_are_one_line_naming_the_file() {
     );
     assert_fails(&o, &["table.ktx2: ", "3 entries for 4 mips"], &d);
 }
+
+#[test]
+fn bake_check_reads_ktx2_and_cmgen_faces_alike() {
+    let d = scratch("check");
+    bake(&d);
+    let o = lumo(
+        &d,
+        &["bake-check", "b.ktx2", "--texels", "64", "--brute-samples", "4096"],
+    );
+    let table = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(o.status.success(), "{}", stderr(&o));
+    // 16² input: five mips, four filtered rows.
+    assert_eq!(
+        table
+            .lines()
+            .filter(|l| l.starts_with("| ") && !l.starts_with("| mip"))
+            .count(),
+        4,
+        "{table}"
+    );
+    let worst: f64 = table
+        .lines()
+        .find_map(|l| l.split("worst ").nth(1))
+        .and_then(|w| w.trim_end_matches(" %").trim().parse().ok())
+        .unwrap_or(f64::NAN);
+    // A smooth 64×32 map with a 2-texel sun: the bright texels are exact,
+    // the taps see a smooth rest; the truths agree to a few percent at 16².
+    assert!(worst < 10.0, "{table}");
+    // The same chain as cmgen's face images: m{M}_{px,nx,py,ny,pz,nz}.exr.
+    let (cube, _) = lumo_io::ktx2::read_ktx2_cube(&d.join("b.ktx2")).unwrap();
+    let faces = d.join("faces");
+    std::fs::create_dir_all(&faces).unwrap();
+    for (m, level) in cube.levels.iter().enumerate() {
+        for (f, name) in lumo_io::faces::FACE_NAMES.iter().enumerate() {
+            let img = Image::from_pixels(level.size, level.size, level.faces[f].clone()).unwrap();
+            lumo_io::exr::write_exr(&faces.join(format!("m{m}_{name}.exr")), &img).unwrap();
+        }
+    }
+    let o = lumo(
+        &d,
+        &[
+            "bake-check",
+            "faces",
+            "--mapping",
+            "linear",
+            "--texels",
+            "64",
+            "--brute-samples",
+            "4096",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows = |t: &str| -> Vec<String> { t.lines().filter(|l| l.starts_with("| ")).map(String::from).collect() };
+    assert_eq!(
+        rows(&String::from_utf8_lossy(&o.stdout)),
+        rows(&table),
+        "faces read as the KTX2"
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("seam ratio"));
+    // A missing face is one line naming it.
+    std::fs::remove_file(faces.join("m1_nz.exr")).unwrap();
+    let o = lumo(&d, &["bake-check", "faces", "--mapping", "linear"]);
+    assert_fails(&o, &["m1_nz.exr", "no such file"], &d);
+    let o = lumo(&d, &["bake-check", "b.ktx2", "--mapping", "cubic"]);
+    assert_fails(&o, &["cubic"], &d);
+}

@@ -1,14 +1,14 @@
 //! The parallel driver of lumo-core's precomputed IBL: prefiltered specular
 //! mip chains (faces × rows with rayon).
 
-use lumo_core::bake::prefilter::{roughness_for_mip, texel_dir, PrefilterKernel};
+use lumo_core::bake::prefilter::{lobe_normalization, texel_dir, BrightTexels, PrefilterKernel, RoughnessMapping};
 use lumo_core::environment::cube::{CubeLevel, CubeMap};
 use lumo_core::glam::Vec3;
 use rayon::prelude::*;
 
 /// Prefilter `source` into a GGX specular chain of `mip_count` levels of
 /// `size`, `size/2`, … (at least 1²): mip m holds perceptual roughness
-/// m/(M − 1) ([`roughness_for_mip`]) filtered with `samples(m)` taps.
+/// m/(M − 1) ([`lumo_core::bake::prefilter::roughness_for_mip`]) filtered with `samples(m)` taps.
 /// Mip 0 (the mirror) is a copy of the source level 0 when `size` is the
 /// source's, else the source read at the matching level. `progress` is called
 /// from worker threads with the number of texels just finished (one row).
@@ -19,13 +19,78 @@ pub fn prefilter_cube(
     samples: &dyn Fn(usize) -> u32,
     progress: &(dyn Fn(usize) + Sync),
 ) -> CubeMap {
+    prefilter_cube_mapped(source, size, mip_count, &RoughnessMapping::Linear, samples, progress)
+}
+
+/// [`prefilter_cube`] with mip m holding `mapping.roughness(m, mip_count)`
+/// (lumo's linear m/(M − 1), or another tool's table such as Filament's),
+/// the bright texels split off by the defaults [`BRIGHT_OVER_MEAN`] and
+/// [`BRIGHT_MAX`].
+pub fn prefilter_cube_mapped(
+    source: &CubeMap,
+    size: usize,
+    mip_count: usize,
+    mapping: &RoughnessMapping,
+    samples: &dyn Fn(usize) -> u32,
+    progress: &(dyn Fn(usize) + Sync),
+) -> CubeMap {
+    prefilter_cube_split(
+        source,
+        size,
+        mip_count,
+        mapping,
+        Some((BRIGHT_OVER_MEAN, BRIGHT_MAX)),
+        samples,
+        progress,
+    )
+}
+
+/// Texels brighter than this many times the source's mean luminance are
+/// integrated exactly ([`BrightTexels`]) rather than by the taps: a sun
+/// (sunrise: 168 texels above 16× the mean hold 60 % of the energy at 256²)
+/// or a studio's softboxes, which the taps would alias on; a map without
+/// such texels splits nothing.
+pub const BRIGHT_OVER_MEAN: f32 = 16.0;
+/// At most this many texels are split off (the brightest): each costs one
+/// dot product and a division per output texel (~2 ns), so 512 of them cost
+/// about as much as 40 taps. Measured at 256² (relative RMSE, mips 1–8):
+/// `studio` (2502 texels above 16×) worst 5.3 % with 512 against 8.1 % with
+/// 128 and 0.5 % with 2048 (at 2.5× the prefilter's time); `sunrise` is
+/// unchanged (its 168 fit).
+pub const BRIGHT_MAX: usize = 512;
+
+/// The prefilter with an explicit bright-texel split: `Some((over_mean,
+/// max))` as [`BrightTexels::split`], `None` for taps on the whole source.
+pub fn prefilter_cube_split(
+    source: &CubeMap,
+    size: usize,
+    mip_count: usize,
+    mapping: &RoughnessMapping,
+    split: Option<(f32, usize)>,
+    samples: &dyn Fn(usize) -> u32,
+    progress: &(dyn Fn(usize) + Sync),
+) -> CubeMap {
     let size = size.max(1);
     let mip_count = mip_count.max(1);
     let omega_p = source.texel_solid_angle();
+    // The taps read `rest` (the source without its bright texels, with its
+    // own box mips); the bright texels are added by exact quadrature.
+    let (bright, rest) = match split {
+        Some((over_mean, max)) if mip_count > 1 => {
+            let (b, level) = BrightTexels::split(&source.levels[0], over_mean, max);
+            if b.is_empty() {
+                (b, None)
+            } else {
+                (b, Some(CubeMap::with_mips(level)))
+            }
+        }
+        _ => (BrightTexels::default(), None),
+    };
+    let taps_source = rest.as_ref().unwrap_or(source);
     let mut levels = Vec::with_capacity(mip_count);
     for m in 0..mip_count {
         let n = (size >> m).max(1);
-        let roughness = roughness_for_mip(m, mip_count);
+        let roughness = mapping.roughness(m, mip_count);
         if m == 0 && roughness == 0.0 && n == source.size() {
             let l0 = &source.levels[0];
             levels.push(CubeLevel::new(n, l0.faces.clone()));
@@ -37,6 +102,12 @@ pub fn prefilter_cube(
         } else {
             Some(PrefilterKernel::new(roughness, samples(m), omega_p))
         };
+        let alpha = roughness * roughness;
+        let inv_w = if bright.is_empty() || roughness == 0.0 {
+            0.0
+        } else {
+            1.0 / lobe_normalization(alpha)
+        };
         let mirror_lod = (source.size() as f32 / n as f32).log2().max(0.0);
         let rows: Vec<Vec<Vec3>> = (0..6 * n)
             .into_par_iter()
@@ -46,7 +117,8 @@ pub fn prefilter_cube(
                     .map(|x| {
                         let r = texel_dir(face, x, y, n);
                         match &kernel {
-                            Some(k) => k.apply(source, r),
+                            Some(k) if inv_w > 0.0 => k.apply(taps_source, r) + bright.integrate(r, alpha) * inv_w,
+                            Some(k) => k.apply(taps_source, r),
                             None => source.trilinear(r, mirror_lod),
                         }
                     })

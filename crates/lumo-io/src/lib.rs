@@ -5,6 +5,7 @@
 pub mod error;
 pub mod exr;
 pub mod exr_dwa;
+pub mod faces;
 pub mod hdr;
 pub mod ktx2;
 pub mod output;

@@ -84,6 +84,26 @@ impl RoughnessMapping {
         Ok(RoughnessMapping::Table(table))
     }
 
+    /// Filament's mapping (cmgen, `lodToPerceptualRoughness`): mip m of M
+    /// holds perceptual roughness r with lod = m/(M − 1) = r (2 − r), i.e.
+    /// r = 1 − √(1 − m/(M − 1)) — "a quadratic fit for log2(perceptual
+    /// roughness) + iblMaxMipLevel" in Filament's words; its 5-level chain of
+    /// a 256² cube holds 0, 0.134, 0.293, 0.5, 1.
+    pub fn filament(mip_count: usize) -> Self {
+        let n = mip_count.max(1);
+        if n == 1 {
+            return RoughnessMapping::Table(vec![0.0]);
+        }
+        RoughnessMapping::Table(
+            (0..n)
+                .map(|m| {
+                    let lod = m as f64 / (n - 1) as f64;
+                    (1.0 - (1.0 - lod).max(0.0).sqrt()) as f32
+                })
+                .collect(),
+        )
+    }
+
     /// Perceptual roughness held by mip `mip` of a `mip_count`-level chain.
     pub fn roughness(&self, mip: usize, mip_count: usize) -> f32 {
         match self {
@@ -120,28 +140,39 @@ impl RoughnessMapping {
 
 /// Default sample count for mip `mip` of `mip_count`: 1 for the mirror
 /// (mip 0 is a copy); otherwise, with r = m/(M − 1) and k = 8r the mip's
-/// place in a 9-level (256²) chain, N = 64 · 4^(k − 1) rounded to a power
+/// place in a 9-level (256²) chain, N = 32 · 2^(k − 1) rounded to a power
 /// of two (Hammersley points of 2^j form a (0, 2)-net: every dyadic box
-/// holds its share) and clamped to [64, 2048]: 64, 256, 1024, then 2048 for
-/// mips 4–8 of a 256² chain.
+/// holds its share) and clamped to [32, 2048]: 32, 64, 128, …, 2048 for
+/// mips 1–7 of a 256² chain, 2048 for mip 8.
 ///
-/// Why this grows with roughness: with filtered importance sampling every
-/// tap is already a box average over Ω_s = 1/(N pdf), so the error is not
-/// Monte Carlo noise but how evenly N overlapping blurred taps tile the
-/// lobe — the residual is the tap pattern aliasing against small bright
-/// features (a sun). Near-mirror lobes span a few texels and are tiled by
-/// few taps; wide lobes (up to a hemisphere) need many. Quadrupling N per mip
-/// while the texel count quarters keeps each mip's cost equal (6.3 M taps at
-/// 256²), and the cap bounds the tiny last mips where more taps no longer pay.
-/// Measured on the built-in sky at 256² (sun 10⁴× the sky), relative RMSE
-/// against the exact filter, sun texels over-weighted: about 4 % at mip 1,
-/// 2–3 % at mips 2–5, 4–7 % at the 1–4-texel last mips.
+/// Why so few, and why they grow with roughness: the bake integrates the
+/// source's brightest texels exactly ([`BrightTexels`], the driver's
+/// default), so the taps only see the rest of the map; with filtered
+/// importance sampling every tap is a box average over Ω_s = 1/(N pdf), and
+/// the error is how evenly N overlapping blurred taps tile the lobe against
+/// what detail is left. Near-mirror lobes span a few texels and are tiled by
+/// few taps; wide lobes (up to a hemisphere) need more, and live on tiny
+/// mips where taps are cheap: doubling N per mip while the texel count
+/// quarters halves each mip's cost (3.1 M taps at mip 1 of 256², 6.3 M in
+/// all). Measured on `sunrise` at 256² (docs/accuracy.md): relative RMSE
+/// against the ground truth below 1 % at mips 2–8 and 3 % at mip 1, where
+/// it is the two ground truths' own disagreement.
 pub fn default_samples(mip: usize, mip_count: usize) -> u32 {
     if mip == 0 || mip_count <= 1 {
         return 1;
     }
-    let k = 8.0 * roughness_for_mip(mip, mip_count);
-    let log2n = (6.0 + 2.0 * (k - 1.0)).round().clamp(6.0, 11.0);
+    default_samples_for_roughness(roughness_for_mip(mip, mip_count))
+}
+
+/// [`default_samples`] by the mip's perceptual roughness r (for chains of
+/// other mappings): 1 at r = 0, else 32 · 2^(8r − 1) rounded to a power of
+/// two within [32, 2048].
+pub fn default_samples_for_roughness(roughness: f32) -> u32 {
+    if roughness <= 0.0 {
+        return 1;
+    }
+    let k = 8.0 * roughness.min(1.0);
+    let log2n = (5.0 + (k - 1.0)).round().clamp(5.0, 11.0);
     1u32 << log2n as u32
 }
 
@@ -248,6 +279,121 @@ impl PrefilterKernel {
     }
 }
 
+/// W(α) = ∫_{n·l>0} D(h(l)) (n·l) dl at n = v: the normaliser of the
+/// filter, so that L_pref = ∫ L D (n·l) dl / W. With l = reflect(v, h),
+/// dl = 4 (v·h) dω_h and n·l = 2cos²θ_h − 1, W = 4 E[max(2cos²θ_h − 1, 0)]
+/// under the density D(h) cosθ_h, whose inverse CDF is cos²θ_h =
+/// (1 − u)/(1 + (α² − 1)u) (the sampler of `ggx_sample_half`): a 1-D
+/// integral over u, here a 4096-point midpoint rule (the integrand is smooth
+/// but for its kink at n·l = 0; relative error < 1e-5 against 65536 points).
+pub fn lobe_normalization(alpha: f32) -> f32 {
+    const N: usize = 4096;
+    let a2 = (alpha as f64 * alpha as f64).max(1e-12);
+    let mut sum = 0.0f64;
+    for i in 0..N {
+        let u = (i as f64 + 0.5) / N as f64;
+        let c2 = (1.0 - u) / (1.0 + (a2 - 1.0) * u);
+        sum += (2.0 * c2 - 1.0).max(0.0);
+    }
+    (4.0 * sum / N as f64) as f32
+}
+
+/// The brightest texels of a source level, split off so that the filter
+/// integrates them exactly while the taps see only the smoother rest.
+///
+/// The filter is linear in L: with L = L_rest + L_bright,
+///
+/// ```text
+///   L_pref(R) = ∫ L_rest D (n·l) dl / W  +  Σ_t L_t D(h_t) (n·l_t) Ω_t / W
+/// ```
+///
+/// The first term is what the filtered taps estimate on a cube without the
+/// bright texels (Σ L_rest(l_k)(n·l_k) / Σ (n·l_k)); the second is the texel
+/// quadrature over the bright texels only — deterministic, so a sun of 10⁴×
+/// the sky leaves neither fireflies nor the tap pattern's aliasing, and cheap
+/// (a few dozen texels hold most of a sun map's energy: 53 texels above 64×
+/// the mean luminance hold 60 % of `sunrise`'s at 256²). With n = v = R,
+/// D(h) needs only μ = l·R: cos²θ_h = (1 + μ)/2, sin²θ_h = (1 − μ)/2.
+#[derive(Clone, Debug, Default)]
+pub struct BrightTexels {
+    /// Unit texel-centre directions.
+    pub dirs: Vec<Vec3>,
+    /// L_t · Ω_t (radiance × exact texel solid angle).
+    pub power: Vec<Vec3>,
+}
+
+impl BrightTexels {
+    /// Split `level`: texels whose Rec. 709 luminance exceeds
+    /// `over_mean` × the level's solid-angle-weighted mean luminance, at most
+    /// `max` of them (the brightest), move to the returned set; the returned
+    /// level holds the rest (those texels set to 0).
+    pub fn split(
+        level: &crate::environment::cube::CubeLevel,
+        over_mean: f32,
+        max: usize,
+    ) -> (BrightTexels, crate::environment::cube::CubeLevel) {
+        let n = level.size;
+        let lum = |c: Vec3| crate::color::luminance(c);
+        let omega = |x: usize, y: usize| {
+            let inv = 2.0 / n as f32;
+            let (s0, t0) = (x as f32 * inv - 1.0, y as f32 * inv - 1.0);
+            face_rect_solid_angle(s0, t0, s0 + inv, t0 + inv)
+        };
+        let mut total = 0.0f64;
+        for face in &level.faces {
+            for y in 0..n {
+                for x in 0..n {
+                    total += (lum(face[y * n + x]) * omega(x, y)) as f64;
+                }
+            }
+        }
+        let mean = (total / (4.0 * std::f64::consts::PI)) as f32;
+        let threshold = over_mean * mean;
+        let mut picked: Vec<(f32, usize, usize)> = Vec::new();
+        for (f, face) in level.faces.iter().enumerate() {
+            for (i, &c) in face.iter().enumerate() {
+                let l = lum(c);
+                if l > threshold && l.is_finite() {
+                    picked.push((l, f, i));
+                }
+            }
+        }
+        picked.sort_by(|a, b| b.0.total_cmp(&a.0));
+        picked.truncate(max);
+        let mut faces = level.faces.clone();
+        let mut bright = BrightTexels::default();
+        for &(_, f, i) in &picked {
+            let (x, y) = (i % n, i / n);
+            bright.dirs.push(texel_dir(f, x, y, n));
+            bright.power.push(faces[f][i] * omega(x, y));
+            faces[f][i] = Vec3::ZERO;
+        }
+        (bright, crate::environment::cube::CubeLevel::new(n, faces))
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.dirs.is_empty()
+    }
+
+    /// Σ_t L_t Ω_t D(h_t)(n·l_t) for output direction `r` (unit), GGX `alpha`:
+    /// the bright texels' share of the filter's numerator (divide by W).
+    #[inline]
+    pub fn integrate(&self, r: Vec3, alpha: f32) -> Vec3 {
+        let a2 = alpha * alpha;
+        let mut acc = Vec3::ZERO;
+        for (d, p) in self.dirs.iter().zip(&self.power) {
+            let mu = d.dot(r);
+            if mu <= 0.0 {
+                continue;
+            }
+            // D = α²/(π (cos²θ_h α² + sin²θ_h)²), cos²θ_h = (1 + μ)/2.
+            let q = 0.5 * ((1.0 + mu) * a2 + (1.0 - mu));
+            acc += *p * (mu * a2 / (std::f32::consts::PI * q * q));
+        }
+        acc
+    }
+}
+
 /// Centre direction (unit) of texel (x, y) of `face` in a `size`² face.
 #[inline]
 pub fn texel_dir(face: usize, x: usize, y: usize, size: usize) -> Vec3 {
@@ -333,6 +479,68 @@ pub fn prefilter_quadrature(source: &CubeMap, r: Vec3, roughness: f32) -> Vec3 {
     }
 }
 
+/// [`prefilter_quadrature`] with the source texels' directions and exact
+/// solid angles computed once: a ground truth to evaluate at many output
+/// texels (each costs one pass over the 6n² source texels).
+#[derive(Clone, Debug)]
+pub struct TexelQuadrature {
+    dirs: Vec<Vec3>,
+    omega: Vec<f32>,
+    radiance: Vec<Vec3>,
+}
+
+impl TexelQuadrature {
+    /// The quadrature over every texel of `level` (texel centres, exact
+    /// solid angles [`face_rect_solid_angle`]).
+    pub fn new(level: &crate::environment::cube::CubeLevel) -> Self {
+        let n = level.size;
+        let inv = 2.0 / n as f32;
+        let cap = 6 * n * n;
+        let (mut dirs, mut omega, mut radiance) = (
+            Vec::with_capacity(cap),
+            Vec::with_capacity(cap),
+            Vec::with_capacity(cap),
+        );
+        for (f, face) in level.faces.iter().enumerate() {
+            for y in 0..n {
+                let (t0, t1) = (y as f32 * inv - 1.0, (y + 1) as f32 * inv - 1.0);
+                for x in 0..n {
+                    let (s0, s1) = (x as f32 * inv - 1.0, (x + 1) as f32 * inv - 1.0);
+                    dirs.push(face_dir(f, 0.5 * (s0 + s1), 0.5 * (t0 + t1)).normalize());
+                    omega.push(face_rect_solid_angle(s0, t0, s1, t1));
+                    radiance.push(face[y * n + x]);
+                }
+            }
+        }
+        TexelQuadrature { dirs, omega, radiance }
+    }
+
+    /// Σ L_t D(h_t)(n·l_t) Ω_t / Σ D(h_t)(n·l_t) Ω_t for output direction
+    /// `r` (n = v = r) and perceptual `roughness` > 0 (sums in f64).
+    pub fn apply(&self, r: Vec3, roughness: f32) -> Vec3 {
+        let r = r.normalize();
+        let alpha = (roughness * roughness).max(1e-6);
+        let (mut acc, mut wsum) = (glam::DVec3::ZERO, 0.0f64);
+        for ((l, &om), &rad) in self.dirs.iter().zip(&self.omega).zip(&self.radiance) {
+            let n_dot_l = l.dot(r);
+            if n_dot_l <= 0.0 {
+                continue;
+            }
+            let h = (*l + r).normalize();
+            let c = h.dot(r);
+            let s2 = h.cross(r).length_squared();
+            let w = (d_ggx_cs(c * c, s2, alpha) * n_dot_l * om) as f64;
+            acc += rad.as_dvec3() * w;
+            wsum += w;
+        }
+        if wsum > 0.0 {
+            (acc / wsum).as_vec3()
+        } else {
+            Vec3::ZERO
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -376,6 +584,130 @@ mod tests {
         assert!(k.taps.iter().all(|t| t.dir.z > 0.0 && t.weight > 0.0 && t.lod >= 0.0));
         let mirror = PrefilterKernel::new(0.0, 256, 1e-3);
         assert_eq!(mirror.taps.len(), 1);
+    }
+
+    #[test]
+    fn filament_mapping_matches_cmgen() {
+        // cmgen 1.9 prints for --size=256 (5 levels, min LOD 16):
+        // perceptual roughness 0, 0.134, 0.293, 0.5, 1.
+        let RoughnessMapping::Table(t) = RoughnessMapping::filament(5) else {
+            panic!("a table")
+        };
+        for (a, b) in t.iter().zip([0.0, 0.134, 0.293, 0.5, 1.0]) {
+            assert!((a - b).abs() < 5e-4, "{t:?}");
+        }
+        assert!(RoughnessMapping::from_table(t, 5).is_ok());
+    }
+
+    #[test]
+    fn texel_quadrature_is_prefilter_quadrature() {
+        let faces = std::array::from_fn(|f| {
+            (0..64)
+                .map(|i| Vec3::new(f as f32 + 1.0, i as f32 * 0.1, 1.0))
+                .collect()
+        });
+        let level = crate::environment::cube::CubeLevel::new(8, faces);
+        let cube = CubeMap { levels: vec![level] };
+        let q = TexelQuadrature::new(&cube.levels[0]);
+        for (d, r) in [
+            (Vec3::X, 0.3),
+            (Vec3::new(0.2, -0.7, 0.4), 0.8),
+            (Vec3::new(-1.0, 1.0, 1.0), 1.0),
+        ] {
+            let (a, b) = (q.apply(d, r), prefilter_quadrature(&cube, d, r));
+            assert!(((a - b) / b).abs().max_element() < 1e-4, "{a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn lobe_normalization_limits() {
+        // α = 1: D = 1/π, W = ∫ (n·l)/π dl over the hemisphere = 1 exactly.
+        assert!(
+            (lobe_normalization(1.0) - 1.0).abs() < 1e-4,
+            "{}",
+            lobe_normalization(1.0)
+        );
+        // α → 0: l → n and dl = 4 (v·h) dω_h, W → 4 ∫ D cosθ_h dω_h = 4.
+        assert!(
+            (lobe_normalization(1e-3) - 4.0).abs() < 1e-3,
+            "{}",
+            lobe_normalization(1e-3)
+        );
+        let w = [0.05f32, 0.2, 0.5, 0.8].map(lobe_normalization);
+        assert!(w.windows(2).all(|p| p[1] < p[0]), "{w:?}");
+    }
+
+    /// A 32² cube: a smooth background and a few very bright texels.
+    fn sun_cube() -> crate::environment::cube::CubeLevel {
+        let n = 32;
+        let faces = std::array::from_fn(|f| {
+            (0..n * n)
+                .map(|i| {
+                    let d = texel_dir(f, i % n, i / n, n);
+                    let mut c = Vec3::new(0.5 + 0.3 * d.x, 0.6 + 0.2 * d.y, 0.4);
+                    if f == 2 && (i == 5 * n + 7 || i == 5 * n + 8) || (f == 4 && i == 100) {
+                        c = Vec3::new(3000.0, 2500.0, 2000.0);
+                    }
+                    c
+                })
+                .collect()
+        });
+        crate::environment::cube::CubeLevel::new(n, faces)
+    }
+
+    #[test]
+    fn bright_split_keeps_the_energy_and_caps_the_count() {
+        let level = sun_cube();
+        let (bright, rest) = BrightTexels::split(&level, 16.0, 8);
+        assert_eq!(bright.dirs.len(), 3, "exactly the three suns");
+        let (b2, _) = BrightTexels::split(&level, 16.0, 2);
+        assert_eq!(b2.dirs.len(), 2, "capped at the brightest two");
+        let energy = |l: &crate::environment::cube::CubeLevel| -> Vec3 {
+            let q = TexelQuadrature::new(l);
+            q.radiance
+                .iter()
+                .zip(&q.omega)
+                .fold(Vec3::ZERO, |s, (c, o)| s + *c * *o)
+        };
+        let split_energy = energy(&rest) + bright.power.iter().fold(Vec3::ZERO, |s, p| s + *p);
+        let e = energy(&level);
+        assert!(((split_energy - e) / e).abs().max_element() < 1e-5);
+        let (none, same) = BrightTexels::split(&level, 1e9, 8);
+        assert!(none.is_empty() && same.faces == level.faces);
+    }
+
+    #[test]
+    fn bright_texels_integrate_as_the_quadrature() {
+        // Only the suns: the split's exact part over W must be the texel
+        // quadrature of the same texels (whose normaliser is the discrete
+        // Σ D (n·l) Ω, within a fraction of a percent of W for lobes this
+        // wide).
+        let level = sun_cube();
+        let (bright, _) = BrightTexels::split(&level, 16.0, 8);
+        let mut only = level.faces.clone();
+        for face in only.iter_mut() {
+            for c in face.iter_mut() {
+                if c.x < 1000.0 {
+                    *c = Vec3::ZERO;
+                }
+            }
+        }
+        let q = TexelQuadrature::new(&crate::environment::cube::CubeLevel::new(32, only));
+        for roughness in [0.5f32, 0.8] {
+            let alpha = roughness * roughness;
+            let w = lobe_normalization(alpha);
+            for r in [
+                Vec3::Y,
+                Vec3::new(0.3, 0.9, 0.2).normalize(),
+                Vec3::new(0.1, 0.3, 1.0).normalize(),
+            ] {
+                let (a, b) = (bright.integrate(r, alpha) / w, q.apply(r, roughness));
+                assert!(
+                    ((a - b) / b).abs().max_element() < 0.01,
+                    "r {roughness} {r}: {a} vs {b}"
+                );
+            }
+        }
     }
 
     #[test]
