@@ -58,7 +58,8 @@ use lumo_core::scene::Scene;
 use pipelines::Pipelines;
 use resources::{
     mesh_buffers, no_prefiltered, queries, read_buffer, scene_data, targets, AccumulateUniform, EnvParts, Queries,
-    ReferenceTables, SceneData, Targets, RESOLVE_BYTES, RESOLVE_OCCLUSION, RESOLVE_STATS, RESOLVE_TS, TS_BEGIN, TS_END,
+    ReferenceTables, SceneData, ShadingResources, Targets, RESOLVE_BYTES, RESOLVE_OCCLUSION, RESOLVE_STATS, RESOLVE_TS,
+    TS_BEGIN, TS_END,
 };
 use wgpu::util::DeviceExt;
 
@@ -138,11 +139,8 @@ pub struct Renderer {
     tessellation: (u32, u32),
     /// Built by [`Renderer::with_mesh`]: keep its tessellation.
     fixed_mesh: bool,
-    /// The reference mode's tables, when [`Shading::Reference`] is on.
-    reference: ReferenceTables,
-    /// The prefiltered mode's IBL (a stand-in unless [`Shading::Prefiltered`]).
-    prefiltered: GpuPrefiltered,
-    shading: Shading,
+    /// The estimator and the reference/prefiltered modes' resources.
+    res: ShadingResources,
 }
 
 /// What the shading pass estimates per pixel and frame.
@@ -223,18 +221,12 @@ impl Renderer {
         let pipelines = Pipelines::new(ctx, count_invocations)?;
         let (vertices, indices, index_count) = mesh_buffers(ctx, segments, rings);
         let env = EnvParts::of(env);
-        let reference = ReferenceTables::none(ctx);
-        let prefiltered = no_prefiltered(ctx)?;
-        let data = scene_data(
-            ctx,
-            &pipelines,
-            scene,
-            &env,
-            &opts,
-            &reference,
-            &prefiltered,
-            Shading::Mc,
-        );
+        let res = ShadingResources {
+            reference: ReferenceTables::none(ctx),
+            prefiltered: no_prefiltered(ctx)?,
+            shading: Shading::Mc,
+        };
+        let data = scene_data(ctx, &pipelines, scene, &env, &opts, &res);
         let targets = targets(ctx, &pipelines, scene.width as u32, scene.height as u32);
         let queries = queries(ctx);
         Ok(Renderer {
@@ -252,9 +244,7 @@ impl Renderer {
             current: 0,
             tessellation: (segments, rings),
             fixed_mesh: false,
-            reference,
-            prefiltered,
-            shading: Shading::Mc,
+            res,
         })
     }
 
@@ -296,11 +286,11 @@ impl Renderer {
         ctx: &GpuContext,
         env: Option<&lumo_core::environment::Environment>,
     ) -> Result<(), GpuError> {
-        self.reference = match env {
+        self.res.reference = match env {
             Some(e) => ReferenceTables::upload(ctx, e)?,
             None => ReferenceTables::none(ctx),
         };
-        self.shading = if env.is_some() { Shading::Reference } else { Shading::Mc };
+        self.res.shading = if env.is_some() { Shading::Reference } else { Shading::Mc };
         self.rebuild(ctx);
         Ok(())
     }
@@ -313,17 +303,17 @@ impl Renderer {
         ctx: &GpuContext,
         ibl: Option<(&lumo_core::estimate::prefiltered::PrefilteredIbl, f32)>,
     ) -> Result<(), GpuError> {
-        self.prefiltered = match ibl {
+        self.res.prefiltered = match ibl {
             Some((ibl, rotation_deg)) => GpuPrefiltered::upload(ctx, ibl, rotation_deg)?,
             None => no_prefiltered(ctx)?,
         };
-        self.shading = if ibl.is_some() {
+        self.res.shading = if ibl.is_some() {
             Shading::Prefiltered
         } else {
             Shading::Mc
         };
         if ibl.is_some() {
-            self.reference = ReferenceTables::none(ctx);
+            self.res.reference = ReferenceTables::none(ctx);
         }
         self.rebuild(ctx);
         Ok(())
@@ -331,20 +321,11 @@ impl Renderer {
 
     /// The shading in use.
     pub fn shading(&self) -> Shading {
-        self.shading
+        self.res.shading
     }
 
     fn rebuild(&mut self, ctx: &GpuContext) {
-        self.data = scene_data(
-            ctx,
-            &self.pipelines,
-            &self.scene,
-            &self.env,
-            &self.opts,
-            &self.reference,
-            &self.prefiltered,
-            self.shading,
-        );
+        self.data = scene_data(ctx, &self.pipelines, &self.scene, &self.env, &self.opts, &self.res);
         self.reset();
     }
 

@@ -113,6 +113,14 @@ impl ReferenceTables {
     }
 }
 
+/// What the shading pass needs beyond the scene: the estimator in use and
+/// the reference and prefiltered modes' resources (stand-ins when off).
+pub(super) struct ShadingResources {
+    pub(super) reference: ReferenceTables,
+    pub(super) prefiltered: GpuPrefiltered,
+    pub(super) shading: Shading,
+}
+
 /// A stand-in prefiltered IBL (one black texel, no DFG tables) bound when
 /// the prefiltered mode is off: WebGPU has no optional bindings.
 pub(super) fn no_prefiltered(ctx: &GpuContext) -> Result<GpuPrefiltered, GpuError> {
@@ -141,10 +149,9 @@ pub(super) fn scene_data(
     scene: &Scene,
     env: &EnvParts,
     opts: &RenderOptions,
-    tables: &ReferenceTables,
-    prefiltered: &GpuPrefiltered,
-    shading: Shading,
+    res: &ShadingResources,
 ) -> SceneData {
+    let (tables, prefiltered, shading) = (&res.reference, &res.prefiltered, res.shading);
     let device = &ctx.device;
     let mut mc = opts.mc;
     if opts.progressive {
