@@ -19,11 +19,14 @@ pub struct ViewArgs {
     /// Environment intensity multiplier.
     #[arg(long)]
     pub intensity: Option<f32>,
-    /// mc (the lecture's estimator, one image per change) or progressive
-    /// (accumulating, unfiltered: converges to the reference).
+    /// mc (the lecture's estimator, one image per change), progressive (mc
+    /// frames accumulated, unfiltered: converges to the reference), reference
+    /// (the MIS reference estimator, accumulated) or prefiltered (split sum
+    /// of an IBL baked from the environment, 16 sub-pixel frames).
     #[arg(long, default_value = "mc")]
     pub mode: String,
-    /// Samples per pixel per frame, each lobe.
+    /// Samples per pixel per frame, each lobe — diffuse and specular (mc),
+    /// environment and BRDF (reference). Default 64; 8 on a software adapter.
     #[arg(long)]
     pub spp: Option<u32>,
     #[arg(long)]
@@ -36,6 +39,9 @@ pub struct ViewArgs {
     /// Turn off filtered importance sampling.
     #[arg(long)]
     pub no_filter: bool,
+    /// Multiple-scattering energy compensation (prefiltered).
+    #[arg(long)]
+    pub multiscatter: bool,
     /// Shade without the depth pre-pass.
     #[arg(long)]
     pub no_prepass: bool,
@@ -148,9 +154,6 @@ pub fn run(args: ViewArgs) -> Result<(), String> {
     scene.camera.validate()?;
 
     let mode: ViewMode = args.mode.parse()?;
-    if let Some(why) = mode.unavailable() {
-        return Err(format!("--mode {}: {why}", mode.name()));
-    }
     let mut settings = ViewSettings {
         mode,
         seed: args.seed,
@@ -171,6 +174,7 @@ pub fn run(args: ViewArgs) -> Result<(), String> {
     }
     settings.mc.cosine_diffuse = args.cosine;
     settings.mc.filtered = !args.no_filter;
+    settings.multiscatter = args.multiscatter;
     // The physical camera: the scene's, any flag overriding its setting
     // (sunny-16 defaults for the rest), as `lumo render` does.
     let any = args.aperture.is_some() || args.shutter.is_some() || args.iso.is_some();
@@ -228,6 +232,7 @@ pub fn run(args: ViewArgs) -> Result<(), String> {
         follow_viewport,
         device,
         select: args.select,
+        auto_samples: args.spp.is_none() && args.diffuse_spp.is_none() && args.specular_spp.is_none(),
         script,
     })?;
     if let Some(e) = report.gpu_errors.first() {

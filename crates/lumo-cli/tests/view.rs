@@ -10,17 +10,18 @@
 //! skipping.
 //!
 //! Tolerances. Both programs run the same `lumo_gpu::renderer::Renderer`
-//! with the same options, seeds and frame sequence on the same adapter, and
-//! a rasteriser is deterministic for identical commands, so the linear EXRs
-//! are expected to be bit-identical; the test allows a relative RMSE of
-//! 1e-6 (a driver free to reorder a reduction would still pass, a wrong
-//! seed, jitter or sample count — errors of 1e-2 and more at these sample
-//! counts — would not). The PNGs differ in one respect by design: the
-//! viewer tone maps on the GPU (`display_srgb8`), `lumo render` on the CPU
-//! (`to_display_srgb8_scaled`), whose float evaluations of the curve and
-//! of the sRGB encode may round to neighbouring 8-bit codes; display.rs's
-//! own test holds them within one step, and so does this one (max |Δ| ≤ 1,
-//! and fewer than 1 % of the channels off by that step).
+//! (every mode: mc, accumulated mc, the MIS reference, the split sum of the
+//! same lumo-cpu bake) with the same options, seeds and frame sequence on
+//! the same adapter, and a rasteriser is deterministic for identical
+//! commands, so the linear EXRs are expected bit-identical (measured: 0 on
+//! lavapipe); the test allows a relative RMSE of 1e-6 — a driver free to
+//! reorder a reduction would still pass, a wrong seed, jitter or sample
+//! count (errors of 1e-2 and more at these sample counts) would not. The
+//! PNGs are expected identical too, both tone mapped by
+//! `lumo_gpu::display::display_srgb8`; the test allows one 8-bit step on
+//! under 1 % of the channels, the agreement display.rs's own test holds
+//! between that GPU pass and lumo-core's CPU tone map, so the check stays
+//! meaningful if `lumo render` ever tone maps on the CPU.
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
@@ -231,6 +232,26 @@ fn scripted_viewer_matches_headless_and_survives_a_bad_file() {
         &["--frames", "6", "--spp", "4", "--no-prepass"],
     );
 
+    // The progressive reference (MIS): 3 frames of 4 environment + 4 BRDF
+    // samples; `lumo render --mode reference --spp 24 --frames 3` splits its
+    // total the same way.
+    compare_with_headless(
+        &x,
+        &dir,
+        "reference",
+        &["--mode", "reference", "--frames", "3", "--spp", "4"],
+        &["--mode", "reference", "--frames", "3", "--spp", "24"],
+    );
+    // The split sum of the IBL both bake from the sky with lumo-cpu's
+    // bake_ibl, over 4 sub-pixel frames.
+    compare_with_headless(
+        &x,
+        &dir,
+        "prefiltered",
+        &["--mode", "prefiltered", "--frames", "4"],
+        &["--mode", "prefiltered", "--frames", "4"],
+    );
+
     // A corrupt file through the panel's loading path, after the first
     // frame: reported (stderr is the viewer's log), the run goes on, exits
     // 0, and the screenshot is still the sky's.
@@ -299,7 +320,6 @@ fn bad_viewer_arguments_fail_with_one_line_before_any_window() {
         (&["view", "missing.hdr", "--frames", "1"][..], "missing.hdr"),
         (&["view", "--env", "nowhere.exr"][..], "nowhere.exr"),
         (&["view", "--frames", "1", "--screenshot", "x.jpg"][..], "x.jpg"),
-        (&["view", "--mode", "prefiltered", "--frames", "1"][..], "prefiltered"),
         (&["view", "--mode", "fast"][..], "fast"),
         (&["view", "--spp", "0", "--frames", "1"][..], "sample"),
         (&["view", "--width", "0", "--frames", "1"][..], "0"),

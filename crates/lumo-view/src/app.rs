@@ -20,6 +20,7 @@
 use crate::envload;
 use crate::screenshot::{self, ShotKind};
 use crate::settings::{ViewMode, ViewSettings};
+use crate::shading::ShadingData;
 use crate::state::ViewerState;
 use crate::ui::{self, FrameInfo, UiOutput};
 use lumo_core::environment::Environment;
@@ -45,6 +46,11 @@ const PANEL_PX: u32 = 340;
 /// How often the panel's GPU statistics are read back (each read waits
 /// for the GPU, so not every frame).
 const STATS_INTERVAL: Duration = Duration::from_millis(250);
+/// Samples per lobe per frame on a software adapter when none were asked
+/// for: lavapipe draws 1280×720 at 64 + 64 in seconds, which no window can
+/// be driven at; 8 + 8 keeps a frame near a second there (a hardware GPU
+/// keeps the settings', 64 + 64).
+pub const SOFTWARE_SAMPLES_PER_FRAME: u32 = 8;
 /// Benchmark frames drawn before the clock starts (pipeline warm-up).
 const BENCH_WARMUP: u32 = 3;
 
@@ -58,6 +64,9 @@ pub struct ViewConfig {
     pub device: DevicePreference,
     /// A sphere selected from the start (its material in the panel).
     pub select: Option<usize>,
+    /// The sample counts were not given: on a software adapter, start at
+    /// [`SOFTWARE_SAMPLES_PER_FRAME`] per lobe instead of the settings'.
+    pub auto_samples: bool,
     pub script: Option<Script>,
 }
 
@@ -197,7 +206,13 @@ struct BenchRun {
 struct App {
     state: ViewerState,
     device: DevicePreference,
-    initial_env: Option<Environment>,
+    /// The lumo-core environment and the estimators' data made from it.
+    shade: ShadingData,
+    /// The renderer's shading must be brought in line with the mode.
+    shading_dirty: bool,
+    /// The BRDF model the renderer last drew (the IBL's DFG tables follow it).
+    drawn_brdf: lumo_core::brdf::BrdfModel,
+    auto_samples: bool,
     gfx: Option<Gfx>,
     fatal: Option<String>,
     script: Option<ScriptRun>,
@@ -212,6 +227,8 @@ struct App {
     gpu_errors: Arc<Mutex<Vec<String>>>,
     report: Report,
     screenshot_dir: PathBuf,
+    /// The script is done: the next window frame is its last.
+    finishing: bool,
 }
 
 impl App {
@@ -221,10 +238,7 @@ impl App {
         state.selected = config.select.filter(|&i| i < state.scene.spheres.len());
         let script = config.script.map(|script| ScriptRun {
             bench: script.bench.then(|| BenchRun {
-                modes: ViewMode::ALL
-                    .into_iter()
-                    .filter(|m| m.unavailable().is_none())
-                    .collect(),
+                modes: ViewMode::ALL.to_vec(),
                 index: 0,
                 in_mode: 0,
                 start: None,
@@ -235,7 +249,10 @@ impl App {
         App {
             state,
             device: config.device,
-            initial_env: Some(environment),
+            shade: ShadingData::new(environment),
+            shading_dirty: true,
+            drawn_brdf: lumo_core::brdf::BrdfModel::default(),
+            auto_samples: config.auto_samples,
             gfx: None,
             fatal: None,
             script,
@@ -248,6 +265,7 @@ impl App {
             gpu_errors: Arc::new(Mutex::new(Vec::new())),
             report: Report::default(),
             screenshot_dir: std::env::current_dir().unwrap_or_else(|_| PathBuf::from(".")),
+            finishing: false,
         }
     }
 
@@ -285,8 +303,7 @@ impl App {
 
     /// Window, surface, device, renderer, display and egui.
     fn init(&mut self, event_loop: &ActiveEventLoop) -> Result<Gfx, String> {
-        let scene = &self.state.scene;
-        let (w, h) = (scene.width as u32, scene.height as u32);
+        let (w, h) = (self.state.scene.width as u32, self.state.scene.height as u32);
         let mut size = PhysicalSize::new(w + PANEL_PX, h);
         if self.script.is_none() {
             // An interactive window fits the screen; the image scales to it.
@@ -356,13 +373,20 @@ impl App {
             color_space: wgpu::SurfaceColorSpace::Auto,
         };
         surface.configure(&ctx.device, &surface_config);
-        let env = self
-            .initial_env
-            .take()
-            .ok_or("internal: the first environment is missing")?;
-        let genv = GpuEnvironment::upload(&ctx, &env);
-        let renderer =
-            Renderer::new(&ctx, scene, &genv, self.state.settings.render_options()).map_err(|e| format!("{e}"))?;
+        if self.auto_samples && ctx.is_software() {
+            let mut s = self.state.settings;
+            s.mc.diffuse_samples = SOFTWARE_SAMPLES_PER_FRAME;
+            s.mc.specular_samples = SOFTWARE_SAMPLES_PER_FRAME;
+            self.state.set_initial_settings(s);
+            self.state.info(format!(
+                "software adapter: {n} + {n} samples per pixel per frame (raise them in the panel)",
+                n = SOFTWARE_SAMPLES_PER_FRAME
+            ));
+        }
+        let genv = GpuEnvironment::upload(&ctx, self.shade.environment());
+        let renderer = Renderer::new(&ctx, &self.state.scene, &genv, self.state.settings.render_options())
+            .map_err(|e| format!("{e}"))?;
+        self.drawn_brdf = self.state.scene.brdf;
         let display = Display::new(&ctx, VIEW_FORMAT).map_err(|e| e.to_string())?;
         let egui_ctx = egui::Context::default();
         egui_ctx.set_fonts(crate::fonts::definitions());
@@ -411,20 +435,37 @@ impl App {
 
     /// Send the state's changes to the renderer; refusals are undone.
     fn apply_changes(&mut self) {
+        let wait = self.script.is_some();
         let Some(g) = self.gfx.as_mut() else { return };
         let st = &mut self.state;
+        if self.shade.poll_bake(false) {
+            self.shading_dirty = true;
+        }
         if st.changes.env_params {
             g.genv.rotation_deg = st.scene.environment.rotation_deg;
             g.genv.intensity = st.scene.environment.intensity;
             g.renderer.set_environment(&g.ctx, &g.genv);
             st.changes.env_params = false;
+            // The prefiltered IBL carries its own rotation and intensity.
+            self.shading_dirty |= st.settings.mode == ViewMode::Prefiltered;
             self.display_dirty = true;
         }
         if st.changes.options {
-            match g.renderer.set_options(&g.ctx, st.settings.render_options()) {
-                Ok(()) => st.settings_accepted(),
-                Err(e) => st.settings_refused(&e.to_string()),
+            let result = g
+                .renderer
+                .set_options(&g.ctx, st.settings.render_options())
+                .map_err(|e| e.to_string())
+                .and_then(|()| self.shade.sync(&g.ctx, &mut g.renderer, &st.scene, &st.settings, wait));
+            match result {
+                Ok(_) => st.settings_accepted(),
+                Err(e) => {
+                    st.settings_refused(&e);
+                    // Back to what was drawn before; it was drawable then.
+                    let _ = g.renderer.set_options(&g.ctx, st.settings.render_options());
+                    let _ = self.shade.sync(&g.ctx, &mut g.renderer, &st.scene, &st.settings, wait);
+                }
             }
+            self.shading_dirty = false;
             self.display_dirty = true;
         }
         if st.changes.scene {
@@ -440,6 +481,21 @@ impl App {
                         }
                     }
                 }
+            }
+            if st.scene.brdf != self.drawn_brdf {
+                self.drawn_brdf = st.scene.brdf;
+                self.shading_dirty |= st.settings.mode == ViewMode::Prefiltered;
+            }
+            self.display_dirty = true;
+        }
+        if self.shading_dirty {
+            self.shading_dirty = false;
+            if let Err(e) = self.shade.sync(&g.ctx, &mut g.renderer, &st.scene, &st.settings, wait) {
+                // Nothing is refused here that was drawable before but for
+                // a new environment too large for the mode: fall back to mc.
+                st.error(format!("{e}; showing the mc estimator"));
+                st.settings.mode = ViewMode::Mc;
+                st.settings_changed();
             }
             self.display_dirty = true;
         }
@@ -478,6 +534,8 @@ impl App {
         genv.intensity = self.state.scene.environment.intensity;
         g.renderer.set_environment(&g.ctx, &genv);
         g.genv = genv;
+        self.shade.set_environment(l.environment);
+        self.shading_dirty = true;
         self.display_dirty = true;
     }
 
@@ -487,6 +545,10 @@ impl App {
         self.bench_step_begin();
         let Some(g) = self.gfx.as_mut() else { return };
         // The panel.
+        self.info.frames = g.renderer.frames();
+        self.info.spp = g.renderer.samples_per_pixel();
+        self.info.render_size = g.renderer.size();
+        self.info.baking = self.shade.baking();
         let raw = g.egui_state.take_egui_input(&g.window);
         let info = self.info.clone();
         let view_id = g.view.id;
@@ -558,15 +620,18 @@ impl App {
         let mut encoder = g.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("lumo view frame"),
         });
-        let scripted_draw = self
-            .script
-            .as_ref()
-            .is_some_and(|s| s.bench.is_some() || !s.script_finished_frames(&g.renderer));
-        let draw = scripted_draw
-            || self
+        // A scripted run draws exactly its frames (then one more window
+        // frame without a new image, so the panel shows the final counts).
+        let draw = match &self.script {
+            Some(s) => match &s.bench {
+                Some(b) => b.index < b.modes.len(),
+                None => !s.script_finished_frames(&g.renderer),
+            },
+            None => self
                 .state
                 .settings
-                .wants_frame(g.renderer.frames(), g.renderer.samples_per_pixel());
+                .wants_frame(g.renderer.frames(), g.renderer.samples_per_pixel()),
+        };
         if draw {
             g.renderer.encode_frame(&g.ctx, &mut encoder);
             self.display_dirty = true;
@@ -661,10 +726,12 @@ impl App {
             let path = screenshot::next_free_path(&self.screenshot_dir, kind);
             self.write_screenshot(&path, kind);
         }
-        if draw {
-            self.script_step(event_loop);
-        }
         self.pull_gpu_errors();
+        if draw {
+            self.script_step();
+        } else if self.finishing {
+            self.finish_script(event_loop);
+        }
     }
 
     fn pull_gpu_errors(&mut self) {
@@ -834,7 +901,7 @@ impl App {
     }
 
     /// After a renderer frame of a scripted run.
-    fn script_step(&mut self, event_loop: &ActiveEventLoop) {
+    fn script_step(&mut self) {
         let Some(s) = self.script.as_mut() else { return };
         s.drawn += 1;
         if let Some((at, _)) = &s.script.load {
@@ -880,7 +947,7 @@ impl App {
             None => false,
         };
         if done {
-            self.finish_script(event_loop);
+            self.finishing = true;
         }
     }
 
@@ -987,6 +1054,8 @@ impl ApplicationHandler for App {
         let Some(g) = self.gfx.as_ref() else { return };
         let busy = self.script.is_some()
             || self.state.loading().is_some()
+            || self.shade.baking()
+            || self.shading_dirty
             || self.state.changes.any()
             || self
                 .state

@@ -6,6 +6,8 @@
 //! - [`pick`]: clicking a sphere (CPU camera ray against the spheres).
 //! - [`settings`]: estimator, sample counts, pre-pass, exposure, tone map.
 //! - [`envload`]: loading an environment (built-in, .hdr, .exr, .ktx2).
+//! - [`shading`]: the estimators' data (reference tables, the baked
+//!   prefiltered IBL) kept in step with the mode and the environment.
 //! - [`state`]: the state machine between the panel and the renderer
 //!   (changes, refusals undone, background loads, the message log).
 //! - `ui`: the egui panel and the image view.
@@ -17,10 +19,11 @@ pub mod orbit;
 pub mod pick;
 pub mod screenshot;
 pub mod settings;
+pub mod shading;
 pub mod state;
 pub mod ui;
 
 mod app;
 mod fonts;
 
-pub use app::{run, BenchResult, Report, Script, ViewConfig};
+pub use app::{run, BenchResult, Report, Script, ViewConfig, SOFTWARE_SAMPLES_PER_FRAME};

@@ -3,7 +3,7 @@
 //! sphere (`Sphere::intersect`), nearest hit first — on the CPU, so a pick
 //! needs no GPU read-back and agrees with what the renderer drew.
 
-use lumo_core::glam::Vec2;
+use lumo_core::glam::{Vec2, Vec3};
 use lumo_core::scene::Scene;
 
 /// The index (into `scene.spheres`) of the nearest sphere seen through
@@ -28,6 +28,41 @@ pub fn pick_sphere(scene: &Scene, pixel: Vec2) -> Option<usize> {
     best.map(|(_, i)| i)
 }
 
+/// Pixel coordinates of a world point in the scene's image (the inverse
+/// of `CameraRays::direction`), or `None` behind the camera.
+pub fn project(scene: &Scene, p: Vec3) -> Option<Vec2> {
+    let cam = &scene.camera;
+    let forward = (cam.target - cam.position).normalize();
+    let right = forward.cross(cam.up).normalize();
+    let up = right.cross(forward);
+    let v = p - cam.position;
+    let z = v.dot(forward);
+    // Behind the camera, or NaN from a degenerate camera.
+    if z.is_nan() || z <= 1e-6 {
+        return None;
+    }
+    let tan_half = (cam.vfov_deg.to_radians() * 0.5).tan();
+    let aspect = scene.width as f32 / scene.height as f32;
+    let a = v.dot(right) / z / (tan_half * aspect);
+    let b = v.dot(up) / z / tan_half;
+    Some(Vec2::new(
+        (a + 1.0) * 0.5 * scene.width as f32,
+        (1.0 - b) * 0.5 * scene.height as f32,
+    ))
+}
+
+/// The selected sphere's outline in image pixels: its centre's projection
+/// and the radius of its silhouette there, r / (z tan(vfov/2)) · H/2 — the
+/// exact silhouette is an ellipse off-axis, this is for a highlight.
+pub fn sphere_outline(scene: &Scene, sphere: usize) -> Option<(Vec2, f32)> {
+    let s = scene.spheres.get(sphere)?;
+    let c = project(scene, s.center)?;
+    let cam = &scene.camera;
+    let z = (s.center - cam.position).dot((cam.target - cam.position).normalize());
+    let tan_half = (cam.vfov_deg.to_radians() * 0.5).tan();
+    Some((c, s.radius / (z * tan_half) * 0.5 * scene.height as f32))
+}
+
 /// Where a position in a displayed image rectangle falls in the scene's
 /// pixel coordinates: `pos` and `rect_min`/`rect_size` in the same (screen)
 /// units, the image drawn stretched over the rectangle.
@@ -45,25 +80,6 @@ pub fn to_image_pixel(pos: Vec2, rect_min: Vec2, rect_size: Vec2, width: usize, 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use lumo_core::glam::Vec3;
-
-    /// Pixel coordinates of a world point (the inverse of `CameraRays::direction`).
-    fn project(scene: &Scene, p: Vec3) -> Vec2 {
-        let cam = &scene.camera;
-        let forward = (cam.target - cam.position).normalize();
-        let right = forward.cross(cam.up).normalize();
-        let up = right.cross(forward);
-        let v = p - cam.position;
-        let z = v.dot(forward);
-        let tan_half = (cam.vfov_deg.to_radians() * 0.5).tan();
-        let aspect = scene.width as f32 / scene.height as f32;
-        let a = v.dot(right) / z / (tan_half * aspect);
-        let b = v.dot(up) / z / tan_half;
-        Vec2::new(
-            (a + 1.0) * 0.5 * scene.width as f32,
-            (1.0 - b) * 0.5 * scene.height as f32,
-        )
-    }
 
     #[test]
     fn every_sphere_centre_picks_its_sphere() {
@@ -72,7 +88,7 @@ mod tests {
                 scene.width = w;
                 scene.height = h;
                 for (i, s) in scene.spheres.iter().enumerate() {
-                    let px = project(&scene, s.center);
+                    let px = project(&scene, s.center).unwrap();
                     assert_eq!(pick_sphere(&scene, px), Some(i), "sphere {i} at {px:?} ({w}x{h})");
                 }
             }
@@ -101,8 +117,21 @@ mod tests {
         let mut near = scene.spheres[0];
         near.center.z += 2.0;
         scene.spheres.push(near);
-        let px = project(&scene, near.center);
+        let px = project(&scene, near.center).unwrap();
         assert_eq!(pick_sphere(&scene, px), Some(1));
+    }
+
+    #[test]
+    fn outlines_sit_on_the_spheres() {
+        let scene = Scene::spheres();
+        let (c, r) = sphere_outline(&scene, 0).unwrap();
+        // Inside the outline picks the sphere, just outside does not.
+        assert_eq!(pick_sphere(&scene, c + Vec2::new(0.9 * r, 0.0)), Some(0));
+        assert_eq!(pick_sphere(&scene, c + Vec2::new(1.1 * r, 0.0)), None);
+        assert!(sphere_outline(&scene, 64).is_none());
+        let mut behind = scene.clone();
+        behind.camera.target = behind.camera.position * 2.0;
+        assert!(project(&behind, Vec3::ZERO).is_none());
     }
 
     #[test]

@@ -6,7 +6,7 @@
 use lumo_core::estimate::mc::McOptions;
 use lumo_core::sensor::{Exposure, PhysicalCamera};
 use lumo_core::tonemap::Tonemap;
-use lumo_gpu::renderer::RenderOptions;
+use lumo_gpu::renderer::{RenderOptions, Shading};
 
 /// The estimator the viewer draws with.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -15,22 +15,37 @@ pub enum ViewMode {
     /// importance sampling if on), so the viewer draws it once per change.
     #[default]
     Mc,
-    /// Progressive reference: frames with new sample rotations and
-    /// sub-pixel positions, unfiltered lookups, averaged — converges to the
-    /// reference integral.
+    /// mc frames with new sample rotations and sub-pixel positions,
+    /// unfiltered lookups, averaged: converges to the reference integral.
     Progressive,
-    /// The split sum from a baked prefiltered cube (not yet on the GPU).
+    /// The progressive reference: lumo-core's MIS estimator (environment
+    /// importance sampling + BRDF sampling) accumulated frame by frame —
+    /// `lumo render --mode reference`.
+    Reference,
+    /// The split sum from a prefiltered IBL baked from the environment
+    /// (GGX mips, SH9 irradiance, DFG tables); frames only move the sample
+    /// inside the pixel.
     Prefiltered,
 }
 
+/// Frames (sub-pixel positions) the prefiltered mode accumulates, as
+/// lumo-cpu's 16 sub-pixel samples.
+pub const PREFILTERED_FRAMES: u32 = 16;
+
 impl ViewMode {
-    pub const ALL: [ViewMode; 3] = [ViewMode::Mc, ViewMode::Progressive, ViewMode::Prefiltered];
+    pub const ALL: [ViewMode; 4] = [
+        ViewMode::Mc,
+        ViewMode::Progressive,
+        ViewMode::Reference,
+        ViewMode::Prefiltered,
+    ];
 
     /// The command-line name.
     pub fn name(self) -> &'static str {
         match self {
             ViewMode::Mc => "mc",
             ViewMode::Progressive => "progressive",
+            ViewMode::Reference => "reference",
             ViewMode::Prefiltered => "prefiltered",
         }
     }
@@ -38,19 +53,27 @@ impl ViewMode {
     pub fn label(self) -> &'static str {
         match self {
             ViewMode::Mc => "mc (lecture estimator)",
-            ViewMode::Progressive => "progressive reference",
+            ViewMode::Progressive => "mc, accumulated (unfiltered)",
+            ViewMode::Reference => "progressive reference (MIS)",
             ViewMode::Prefiltered => "prefiltered (split sum)",
         }
     }
 
-    /// `None` when the GPU renderer draws this mode; else why not.
-    pub fn unavailable(self) -> Option<&'static str> {
+    /// The renderer's shading for this mode.
+    pub fn shading(self) -> Shading {
         match self {
-            ViewMode::Prefiltered => Some(
-                "The prefiltered split-sum mode is not on the GPU renderer yet \
-                 (lumo render --mode prefiltered draws it on the CPU).",
-            ),
-            _ => None,
+            ViewMode::Mc | ViewMode::Progressive => Shading::Mc,
+            ViewMode::Reference => Shading::Reference,
+            ViewMode::Prefiltered => Shading::Prefiltered,
+        }
+    }
+
+    /// What the two per-frame sample counts are in this mode.
+    pub fn sample_labels(self) -> Option<(&'static str, &'static str)> {
+        match self {
+            ViewMode::Mc | ViewMode::Progressive => Some(("diffuse / frame", "specular / frame")),
+            ViewMode::Reference => Some(("environment / frame", "BRDF / frame")),
+            ViewMode::Prefiltered => None,
         }
     }
 }
@@ -58,14 +81,10 @@ impl ViewMode {
 impl std::str::FromStr for ViewMode {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "mc" => Ok(ViewMode::Mc),
-            "progressive" | "reference" => Ok(ViewMode::Progressive),
-            "prefiltered" => Ok(ViewMode::Prefiltered),
-            _ => Err(format!(
-                "unknown view mode '{s}' (expected mc, progressive or prefiltered)"
-            )),
-        }
+        ViewMode::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| format!("unknown view mode '{s}' (expected mc, progressive, reference or prefiltered)"))
     }
 }
 
@@ -137,9 +156,11 @@ pub struct ViewSettings {
     pub seed: u32,
     pub exposure: ExposureControl,
     pub tonemap: Tonemap,
-    /// Progressive mode stops accumulating at this many samples per pixel
-    /// (0: never), so a converged view leaves the machine idle.
+    /// The progressive modes stop accumulating at this many samples per
+    /// pixel (0: never), so a converged view leaves the machine idle.
     pub target_spp: u64,
+    /// Multiple-scattering energy compensation in the prefiltered mode.
+    pub multiscatter: bool,
 }
 
 impl Default for ViewSettings {
@@ -152,6 +173,7 @@ impl Default for ViewSettings {
             exposure: ExposureControl::default(),
             tonemap: Tonemap::default(),
             target_spp: 1 << 16,
+            multiscatter: false,
         }
     }
 }
@@ -161,7 +183,7 @@ impl ViewSettings {
     pub fn render_options(&self) -> RenderOptions {
         RenderOptions {
             mc: self.mc,
-            progressive: self.mode == ViewMode::Progressive,
+            progressive: self.mode != ViewMode::Mc,
             prepass: self.prepass,
             seed: self.seed,
         }
@@ -169,11 +191,13 @@ impl ViewSettings {
 
     /// Whether the renderer should draw another frame after `frames`
     /// frames of `spp` samples per pixel: mc frames are all the same image
-    /// (one suffices); progressive ones until the target.
+    /// (one suffices), prefiltered ones [`PREFILTERED_FRAMES`] sub-pixel
+    /// positions, progressive ones until the target.
     pub fn wants_frame(&self, frames: u32, spp: u64) -> bool {
         match self.mode {
-            ViewMode::Mc | ViewMode::Prefiltered => frames == 0,
-            ViewMode::Progressive => frames == 0 || self.target_spp == 0 || spp < self.target_spp,
+            ViewMode::Mc => frames == 0,
+            ViewMode::Prefiltered => frames < PREFILTERED_FRAMES,
+            ViewMode::Progressive | ViewMode::Reference => frames == 0 || self.target_spp == 0 || spp < self.target_spp,
         }
     }
 
@@ -191,9 +215,6 @@ impl ViewSettings {
                     "{n} {what} samples per frame is too many (at most {MAX_SAMPLES_PER_FRAME})"
                 ));
             }
-        }
-        if let Some(why) = self.mode.unavailable() {
-            return Err(why.into());
         }
         self.exposure.exposure().map(|_| ())
     }
@@ -215,9 +236,13 @@ mod tests {
         s.prepass = false;
         let o = s.render_options();
         assert!(o.progressive && !o.prepass);
-        assert!(ViewMode::Prefiltered.unavailable().is_some());
-        s.mode = ViewMode::Prefiltered;
-        assert!(s.validate().is_err());
+        for m in [ViewMode::Reference, ViewMode::Prefiltered] {
+            s.mode = m;
+            assert!(s.render_options().progressive);
+            assert!(s.validate().is_ok());
+        }
+        assert_eq!(ViewMode::Progressive.shading(), Shading::Mc);
+        assert_eq!(ViewMode::Reference.shading(), Shading::Reference);
     }
 
     #[test]
@@ -231,6 +256,9 @@ mod tests {
         assert!(!s.wants_frame(2, 256));
         s.target_spp = 0;
         assert!(s.wants_frame(1_000_000, u64::MAX));
+        s.mode = ViewMode::Prefiltered;
+        assert!(s.wants_frame(PREFILTERED_FRAMES - 1, 0));
+        assert!(!s.wants_frame(PREFILTERED_FRAMES, 0));
     }
 
     #[test]

@@ -336,6 +336,12 @@ impl ViewerState {
         }
     }
 
+    /// Settings chosen before the renderer exists (they are its first).
+    pub fn set_initial_settings(&mut self, settings: ViewSettings) {
+        self.settings = settings;
+        self.accepted_settings = settings;
+    }
+
     pub fn settings_accepted(&mut self) {
         self.accepted_settings = self.settings;
         self.changes.options = false;
@@ -446,9 +452,9 @@ mod tests {
         s.settings_changed();
         assert!(!s.changes.options);
         assert_eq!(s.settings, ViewSettings::default());
-        s.settings.mode = crate::settings::ViewMode::Prefiltered;
+        s.settings.mc.diffuse_samples = crate::settings::MAX_SAMPLES_PER_FRAME + 1;
         s.settings_changed();
-        assert_eq!(s.settings.mode, crate::settings::ViewMode::Mc);
+        assert_eq!(s.settings, ViewSettings::default());
         s.settings.exposure.physical = true;
         s.settings.exposure.camera.shutter_s = -1.0;
         s.display_changed();

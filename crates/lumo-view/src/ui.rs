@@ -13,7 +13,7 @@ use crate::envload;
 use crate::orbit::KEY_ORBIT_RADIANS;
 use crate::pick;
 use crate::screenshot::ShotKind;
-use crate::settings::{ViewMode, MAX_SAMPLES_PER_FRAME};
+use crate::settings::{ViewMode, MAX_SAMPLES_PER_FRAME, PREFILTERED_FRAMES};
 use crate::state::{Level, ViewerState};
 use egui::{Color32, RichText};
 use lumo_core::brdf::BrdfModel;
@@ -34,6 +34,8 @@ pub struct FrameInfo {
     pub stats: FrameStats,
     pub render_size: (u32, u32),
     pub accumulating: bool,
+    /// The prefiltered IBL is being baked.
+    pub baking: bool,
     pub last_screenshot: Option<String>,
 }
 
@@ -76,6 +78,10 @@ fn panel(ui: &mut egui::Ui, state: &mut ViewerState, info: &FrameInfo, out: &mut
     }
     status(ui, state, info);
     ui.separator();
+    // The material of the clicked sphere comes first: it is what a click asks for.
+    egui::CollapsingHeader::new("Material")
+        .default_open(true)
+        .show(ui, |ui| material(ui, state));
     egui::CollapsingHeader::new("Environment")
         .default_open(true)
         .show(ui, |ui| environment(ui, state));
@@ -88,9 +94,6 @@ fn panel(ui: &mut egui::Ui, state: &mut ViewerState, info: &FrameInfo, out: &mut
     egui::CollapsingHeader::new("Camera")
         .default_open(false)
         .show(ui, |ui| camera(ui, state, info));
-    egui::CollapsingHeader::new("Material")
-        .default_open(true)
-        .show(ui, |ui| material(ui, state));
     egui::CollapsingHeader::new("Screenshot")
         .default_open(false)
         .show(ui, |ui| {
@@ -125,13 +128,18 @@ fn status(ui: &mut egui::Ui, state: &ViewerState, info: &FrameInfo) {
         ui.label(format!("{}×{}", info.render_size.0, info.render_size.1));
         ui.end_row();
         ui.label("samples");
-        let target = if s.mode == ViewMode::Progressive && s.target_spp > 0 {
-            format!(" / {}", s.target_spp)
+        if s.mode == ViewMode::Prefiltered {
+            ui.label(format!("{} / {PREFILTERED_FRAMES} sub-pixel frames", info.frames))
+                .on_hover_text("the split sum samples nothing: frames only move the position inside the pixel");
         } else {
-            String::new()
-        };
-        ui.label(format!("{} spp{target} ({} frames)", info.spp, info.frames))
-            .on_hover_text("accumulated samples per pixel (diffuse + specular)");
+            let target = if s.mode != ViewMode::Mc && s.target_spp > 0 {
+                format!(" / {}", s.target_spp)
+            } else {
+                String::new()
+            };
+            ui.label(format!("{} spp{target} ({} frames)", info.spp, info.frames))
+                .on_hover_text("accumulated samples per pixel (both lobes)");
+        }
         ui.end_row();
         ui.label("frame time");
         ui.label(match info.frame_ms {
@@ -156,6 +164,12 @@ fn status(ui: &mut egui::Ui, state: &ViewerState, info: &FrameInfo) {
         .on_hover_text("fragment-shader invocations per covered pixel: 1 = each pixel shaded once");
         ui.end_row();
     });
+    if info.baking {
+        ui.horizontal(|ui| {
+            ui.spinner();
+            ui.label("baking the prefiltered IBL… (mc meanwhile)");
+        });
+    }
     if let Some(l) = state.loading() {
         ui.horizontal(|ui| {
             ui.spinner();
@@ -213,44 +227,43 @@ fn estimator(ui: &mut egui::Ui, state: &mut ViewerState, out: &mut UiOutput) {
     let s = &mut state.settings;
     let mut changed = false;
     for m in ViewMode::ALL {
-        let r = ui.add_enabled(
-            m.unavailable().is_none(),
-            egui::RadioButton::new(s.mode == m, m.label()),
-        );
-        let r = match m.unavailable() {
-            Some(why) => r.on_disabled_hover_text(why),
-            None => r,
-        };
-        if r.clicked() && s.mode != m {
+        if ui.radio(s.mode == m, m.label()).clicked() && s.mode != m {
             s.mode = m;
             changed = true;
         }
     }
-    egui::Grid::new("lumo-spp").num_columns(2).show(ui, |ui| {
-        ui.label("diffuse / frame");
-        changed |= ui
-            .add(egui::DragValue::new(&mut s.mc.diffuse_samples).range(0..=MAX_SAMPLES_PER_FRAME))
-            .changed();
-        ui.end_row();
-        ui.label("specular / frame");
-        changed |= ui
-            .add(egui::DragValue::new(&mut s.mc.specular_samples).range(0..=MAX_SAMPLES_PER_FRAME))
-            .changed();
-        ui.end_row();
-    });
-    let progressive = s.mode == ViewMode::Progressive;
+    if let Some((first, second)) = s.mode.sample_labels() {
+        egui::Grid::new("lumo-spp").num_columns(2).show(ui, |ui| {
+            ui.label(first);
+            changed |= ui
+                .add(egui::DragValue::new(&mut s.mc.diffuse_samples).range(0..=MAX_SAMPLES_PER_FRAME))
+                .changed();
+            ui.end_row();
+            ui.label(second);
+            changed |= ui
+                .add(egui::DragValue::new(&mut s.mc.specular_samples).range(0..=MAX_SAMPLES_PER_FRAME))
+                .changed();
+            ui.end_row();
+        });
+    }
+    let mc = s.mode == ViewMode::Mc;
     changed |= ui
-        .add_enabled(
-            !progressive,
-            egui::Checkbox::new(&mut s.mc.filtered, "filtered mip lookups"),
-        )
+        .add_enabled(mc, egui::Checkbox::new(&mut s.mc.filtered, "filtered mip lookups"))
         .on_hover_text("filtered importance sampling (Křivánek & Colbert 2008): less noise, some bias")
-        .on_disabled_hover_text("progressive mode reads lod 0 so that it converges to the reference")
+        .on_disabled_hover_text("the accumulating modes read lod 0, so that they converge to the reference")
         .changed();
-    changed |= ui
-        .checkbox(&mut s.mc.cosine_diffuse, "cosine-weighted diffuse")
-        .on_hover_text("instead of the lecture's uniform hemisphere")
-        .changed();
+    if matches!(s.mode, ViewMode::Mc | ViewMode::Progressive) {
+        changed |= ui
+            .checkbox(&mut s.mc.cosine_diffuse, "cosine-weighted diffuse")
+            .on_hover_text("instead of the lecture's uniform hemisphere")
+            .changed();
+    }
+    if s.mode == ViewMode::Prefiltered {
+        changed |= ui
+            .checkbox(&mut s.multiscatter, "multiple-scattering compensation")
+            .on_hover_text("Fdez-Agüera 2019 energy compensation of the split sum")
+            .changed();
+    }
     changed |= ui
         .checkbox(&mut s.prepass, "depth pre-pass")
         .on_hover_text("shade each covered pixel once (overdraw 1)")
@@ -260,7 +273,7 @@ fn estimator(ui: &mut egui::Ui, state: &mut ViewerState, out: &mut UiOutput) {
         changed |= ui.add(egui::DragValue::new(&mut s.seed)).changed();
     });
     let mut display_changed = false;
-    if progressive {
+    if matches!(s.mode, ViewMode::Progressive | ViewMode::Reference) {
         ui.horizontal(|ui| {
             ui.label("stop at");
             display_changed |= ui
@@ -542,6 +555,16 @@ fn image_view(
             rect,
             egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
             Color32::WHITE,
+        );
+    }
+    if let Some((c, r)) = state.selected.and_then(|i| pick::sphere_outline(&state.scene, i)) {
+        // Image pixels to screen points.
+        let k = rect.width() / state.scene.width.max(1) as f32;
+        let centre = rect.min + egui::vec2(c.x, c.y) * k;
+        ui.painter().with_clip_rect(rect).circle_stroke(
+            centre,
+            r * k + 2.0,
+            egui::Stroke::new(1.5, Color32::from_rgb(255, 200, 60)),
         );
     }
     let shift = ui.input(|i| i.modifiers.shift);
