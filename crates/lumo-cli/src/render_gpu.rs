@@ -32,6 +32,16 @@ pub fn gpu_render(
     if device == Device::Cpu {
         return Ok(None);
     }
+    // What the GPU renderer cannot draw is known before opening a device.
+    if let Some(why) = lumo_gpu::render::unsupported(scene) {
+        if device == Device::Gpu {
+            return Err(format!("--device gpu: {why}"));
+        }
+        if !quiet {
+            eprintln!("lumo: {why}; rendering on the CPU");
+        }
+        return Ok(None);
+    }
     let ctx = match GpuContext::new(DevicePreference::Auto) {
         Ok(c) => c,
         Err(e) if device == Device::Gpu => return Err(format!("--device gpu: {e}")),

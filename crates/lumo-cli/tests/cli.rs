@@ -620,8 +620,16 @@ fn gpu_device_renders_on_the_software_adapter() {
     let img = lumo_io::exr::read_exr(&d.join("g.exr")).unwrap();
     assert!(img.pixels.iter().all(|p| p.is_finite() && p.min_element() >= 0.0));
     std::fs::remove_file(d.join("g.exr")).unwrap();
-    let o = lumo(&d, &["render", "--device", "gpu", "--mode", "reference", "-o", "x.png"]);
-    assert_fails(&o, &["--device gpu", "Reference"], &d);
+    // Depth of field is a CPU renderer feature: the GPU refuses it in one line.
+    std::fs::write(
+        d.join("dof.toml"),
+        "[camera]\nposition = [0, 0, 5]\ntarget = [0, 0, 0]\naperture = 2\nfocal_length = 50\nfocus_distance = 5\n\
+         [image]\nwidth = 16\nheight = 16\n[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"gold\"\n",
+    )
+    .unwrap();
+    let o = lumo(&d, &["render", "--device", "gpu", "--scene", "dof.toml", "-o", "x.png"]);
+    assert_fails(&o, &["--device gpu", "depth of field"], &d);
+    std::fs::remove_file(d.join("dof.toml")).unwrap();
     let o = lumo(&d, &["render", "--device", "tpu", "-o", "x.png"]);
     assert_fails(&o, &["tpu"], &d);
 }
