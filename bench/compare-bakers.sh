@@ -82,6 +82,7 @@ for i in $(seq "$RUNS"); do
     run lumo "$LUMO" bake "$INPUT" -o "$WORK/lumo.ktx2" -q
     run cmgen-exr cmgen -q --format=exr --size=256 --ibl-ld="$WORK/cmgen-exr" "$INPUT"
     run lumo-filament "$LUMO" bake "$INPUT" -o "$WORK/lumo-filament.ktx2" --mips 5 --mapping filament -q
+    run lumo-nolut "$LUMO" bake "$INPUT" -o "$WORK/lumo-nolut.ktx2" --lut-size 4 -q
 done
 
 # median NAME COLUMN (1 user, 2 sys, 3 wall, 4 rss; 5 = user + sys)
@@ -110,13 +111,15 @@ row() {
     cpu=$(median "$name" 5)
     wall=$(median "$name" 3)
     rss=$(median "$name" 4)
-    printf '| %s | %.2f s | %.2f s | %.0f MB | %s |\n' "$label" "$cpu" "$wall" "$(echo "$rss / 1024" | bc -l)" \
-        "$(awk -v a="$cpu_cmgen" -v b="$cpu" 'BEGIN {printf "%.1f× less", a / b}')"
+    local ratio="—"
+    case $name in lumo*) ratio=$(awk -v a="$cpu_cmgen" -v b="$cpu" 'BEGIN {printf "%.1f× less", a / b}') ;; esac
+    printf '| %s | %.2f s | %.2f s | %.0f MB | %s |\n' "$label" "$cpu" "$wall" "$(awk -v k="$rss" 'BEGIN {print k / 1024}')" "$ratio"
 }
 row cmgen "cmgen --size=256 --ibl-ld (5 levels, PNG faces)"
 row cmgen-exr "cmgen … --format=exr (5 levels, EXR faces)"
 row lumo "lumo bake (9 mips + SH9 + 64² DFG, RGBA16F KTX2)"
 row lumo-filament "lumo bake --mips 5 --mapping filament (+ SH9 + DFG)"
+row lumo-nolut "lumo bake --lut-size 4 (9 mips + SH9, DFG table's cost left out)"
 echo
 for t in cmgen lumo-filament lumo; do
     case $t in

@@ -1,8 +1,9 @@
 //! `lumo furnace`: the white-furnace table.
 
 use clap::Args;
+use lumo_core::bake::dfg;
 use lumo_core::brdf::BrdfModel;
-use lumo_core::furnace::{directional_albedo, disk_albedo};
+use lumo_core::furnace::{directional_albedo, disk_albedo, GAUSS_LEGENDRE_8};
 use lumo_core::glam::Vec2;
 use lumo_core::material::{Material, Preset};
 use lumo_core::scene::SPHERES_ROUGHNESS;
@@ -55,17 +56,22 @@ pub fn run(args: FurnaceArgs) -> Result<(), String> {
         args.samples
     );
     crate::outln!("'!' marks a value above 1 by more than 3 standard errors (energy created).");
+    crate::outln!(
+        "'+ms' rows: the same with multiple-scattering energy compensation, 1 + F0 (1/(A+B) - 1) on the \
+         specular lobe (Fdez-Aguera 2019, Filament; A, B the DFG integrals of the lobe)."
+    );
     let mut flagged = 0usize;
     let mut worst = 0.0f32;
+    let mut worst_ms = 0.0f32;
     for model in models {
         crate::outln!();
-        crate::out!("{:<16}", model.name());
+        crate::out!("{:<18}", model.name());
         for r in SPHERES_ROUGHNESS {
             crate::out!("{:>9}", format!("r={r}"));
         }
         crate::outln!();
         for (name, mat) in &rows {
-            let cells: Vec<(f32, bool)> = SPHERES_ROUGHNESS
+            let cells: Vec<(f32, bool, f32)> = SPHERES_ROUGHNESS
                 .par_iter()
                 .enumerate()
                 .map(|(i, &r)| {
@@ -86,11 +92,12 @@ pub fn run(args: FurnaceArgs) -> Result<(), String> {
                         2
                     };
                     let se = [a.std_error.x, a.std_error.y, a.std_error.z][idx];
-                    (c, c - 3.0 * se > 1.0)
+                    let ms = (a.mean + multiscatter_gain(&sp, args.mu, args.samples)).max_element();
+                    (c, c - 3.0 * se > 1.0, ms)
                 })
                 .collect();
-            crate::out!("{name:<16}");
-            for (v, bad) in cells {
+            crate::out!("{name:<18}");
+            for &(v, bad, _) in &cells {
                 worst = worst.max(v);
                 if bad {
                     flagged += 1;
@@ -98,9 +105,42 @@ pub fn run(args: FurnaceArgs) -> Result<(), String> {
                 crate::out!("{:>9}", format!("{v:.4}{}", if bad { "!" } else { " " }));
             }
             crate::outln!();
+            if mat.specular > 0.0 {
+                crate::out!("{:<18}", format!("{name} +ms"));
+                for &(_, _, ms) in &cells {
+                    worst_ms = worst_ms.max(ms);
+                    crate::out!("{:>9}", format!("{ms:.4} "));
+                }
+                crate::outln!();
+            }
         }
     }
     crate::outln!();
     crate::outln!("largest value {worst:.4}; {flagged} cell(s) above 1");
+    crate::outln!("largest value with multiple-scattering compensation {worst_ms:.4}");
     Ok(())
+}
+
+/// What the compensation adds to the albedo: ∫ (c(μ) − 1) E_spec(μ) 2μ dμ
+/// over the same Gauss–Legendre nodes as the disk average (or at the one
+/// `mu`), with E_spec = the lobe's single-scattering albedo in split-sum
+/// form — s(1 − m)(f0 A + B) + m(C A + B), exact for Schlick's Fresnel —
+/// and c = 1 + F0 (1/(A + B) − 1), F0 = (1 − m) s f0 + m C, as the
+/// `prefiltered` mode applies it. A, B: `dfg::integrate` of this lobe.
+fn multiscatter_gain(sp: &lumo_core::material::SurfacePoint, mu: Option<f32>, samples: u32) -> lumo_core::glam::Vec3 {
+    use lumo_core::glam::Vec3;
+    let dielectric = sp.specular * (1.0 - sp.metallic);
+    let f0 = sp.f0 * dielectric + sp.base_color * sp.metallic;
+    let at = |mu: f32| -> Vec3 {
+        let ab = dfg::integrate(sp, mu, samples.min(4096));
+        let e_spec = (sp.f0 * ab[0] + Vec3::splat(ab[1])) * dielectric
+            + (sp.base_color * ab[0] + Vec3::splat(ab[1])) * sp.metallic;
+        (dfg::energy_compensation(ab, f0) - Vec3::ONE) * e_spec
+    };
+    match mu {
+        Some(mu) => at(mu),
+        None => GAUSS_LEGENDRE_8
+            .iter()
+            .fold(Vec3::ZERO, |s, &(mu, w)| s + at(mu) * (w * 2.0 * mu)),
+    }
 }

@@ -36,7 +36,7 @@
 
 use crate::brdf::{clamp_dot, BrdfModel, Distribution, Shadowing};
 use crate::material::{Material, SurfacePoint};
-use crate::sampling::{cosine_hemisphere, ggx_vndf_pdf, ggx_vndf_sample, half_to_light_pdf, hammersley, reflect};
+use crate::sampling::{cosine_hemisphere, ggx_vndf_sample, half_to_light_pdf, hammersley, reflect};
 use glam::{Vec2, Vec3};
 
 /// The DFG table: `size`² texels of [A, B, diffuse], row-major with n·v
@@ -74,8 +74,9 @@ pub fn integrate(sp: &SurfacePoint, mu: f32, samples: u32) -> [f32; 3] {
         // Specular.
         let (h, pdf_h) = match sp.distribution {
             Distribution::Ggx => {
+                // The sample carries its pdf (Heitz 2018, eq. 3).
                 let s = ggx_vndf_sample(u, v, sp.alpha);
-                (s.dir, ggx_vndf_pdf(v, s.dir, sp.alpha))
+                (s.dir, s.pdf)
             }
             _ => {
                 let s = sp.sample_half(u);
