@@ -47,6 +47,13 @@ pub struct BakeArgs {
     /// or filament (cmgen's m/(M-1) = r(2-r)); written into the KTX2 either way.
     #[arg(long, default_value = "linear")]
     pub mapping: String,
+    /// Also write NAME.irradiance.ktx2: diffuse irradiance E/pi as a cube map,
+    /// by direct cosine convolution (exact where SH9 rings on a sun).
+    #[arg(long)]
+    pub irradiance_cube: bool,
+    /// Face size of the irradiance cube.
+    #[arg(long, default_value_t = 32)]
+    pub irradiance_size: usize,
     /// Print the wall time of every stage (read, resample, SH, each mip, LUT, write).
     #[arg(long)]
     pub timings: bool,
@@ -77,6 +84,9 @@ pub fn run(args: BakeArgs) -> Result<(), String> {
     }
     if !args.size.is_power_of_two() || !(4..=4096).contains(&args.size) {
         return Err(format!("--size {} must be a power of two in 4..4096", args.size));
+    }
+    if !(1..=256).contains(&args.irradiance_size) {
+        return Err(format!("--irradiance-size {} outside 1..256", args.irradiance_size));
     }
     if !(4..=1024).contains(&args.lut_size) {
         return Err(format!("--lut-size {} outside 4..1024", args.lut_size));
@@ -155,6 +165,12 @@ pub fn run(args: BakeArgs) -> Result<(), String> {
     });
     bar.finish_and_clear();
     stage(format!("prefilter ({mips} mips)"));
+    let irradiance_cube = args
+        .irradiance_cube
+        .then(|| pool.install(|| lumo_cpu::bake::irradiance_cube(&src_cube, args.irradiance_size)));
+    if irradiance_cube.is_some() {
+        stage(format!("irradiance cube {0}x{0}", args.irradiance_size));
+    }
     let lut = pool.install(|| dfg::build(args.lut_size, 1024, args.brdf.distribution(), args.brdf.shadowing()));
     stage(format!("DFG {0}x{0}", args.lut_size));
 
@@ -179,6 +195,14 @@ pub fn run(args: BakeArgs) -> Result<(), String> {
         ),
     ];
     lumo_io::ktx2::write_ktx2_cube(&args.output, &specular, format, &meta).map_err(|e| e.to_string())?;
+    if let Some(cube) = &irradiance_cube {
+        let meta = [(
+            "lumo.irradiance",
+            "E/pi: the radiance a white Lambertian surface of normal n reflects (cosine convolution)",
+        )];
+        lumo_io::ktx2::write_ktx2_cube(&sibling(&args.output, ".irradiance.ktx2"), cube, format, &meta)
+            .map_err(|e| e.to_string())?;
+    }
     let sh_path = sibling(&args.output, ".sh.json");
     lumo_io::sh_json::write_sh_json(&sh_path, &irradiance, &sentence, &mip_roughness).map_err(|e| e.to_string())?;
     let lut_img = Image::from_pixels(

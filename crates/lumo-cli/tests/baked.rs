@@ -365,3 +365,63 @@ fn bake_check_reads_ktx2_and_cmgen_faces_alike() {
     let o = lumo(&d, &["bake-check", "b.ktx2", "--mapping", "cubic"]);
     assert_fails(&o, &["cubic"], &d);
 }
+
+#[test]
+fn irradiance_cube_is_the_cosine_convolution() {
+    let d = scratch("irradiance");
+    write_input(&d);
+    ok(&lumo(
+        &d,
+        &[
+            "bake",
+            "input.hdr",
+            "-o",
+            "b.ktx2",
+            "--size",
+            "16",
+            "--irradiance-cube",
+            "--irradiance-size",
+            "8",
+            "-q",
+        ],
+    ));
+    let (irr, meta) = lumo_io::ktx2::read_ktx2_cube(&d.join("b.irradiance.ktx2")).unwrap();
+    assert_eq!((irr.size(), irr.mip_count()), (8, 1));
+    assert!(meta
+        .iter()
+        .any(|(k, v)| k == "lumo.irradiance" && v.starts_with("E/pi")));
+    // Against the convolution of the chain's mip 0 (the 16² source, which
+    // is also what the bake convolves: sources above 32² use their 32² box
+    // mip, held by lumo-core's tests), read back in half floats: within 1 %.
+    let (chain, _) = lumo_io::ktx2::read_ktx2_cube(&d.join("b.ktx2")).unwrap();
+    let fine = lumo_core::bake::irradiance::CosineQuadrature::new(&chain.levels[0]);
+    let sh = lumo_io::sh_json::read_sh_json(&d.join("b.sh.json")).unwrap();
+    let mut sh_worst = 0.0f32;
+    for face in 0..6 {
+        for (x, y) in [(0, 0), (3, 4), (7, 7), (5, 1)] {
+            let n = lumo_core::bake::prefilter::texel_dir(face, x, y, 8);
+            let (got, want) = (irr.levels[0].faces[face][y * 8 + x], fine.apply(n));
+            assert!(
+                ((got - want) / want).abs().max_element() < 0.01,
+                "face {face} ({x},{y}): {got} vs {want}"
+            );
+            let s = sh.irradiance(n) * std::f32::consts::FRAC_1_PI;
+            sh_worst = sh_worst.max(((s - want) / want).abs().max_element());
+        }
+    }
+    // The nine SH terms cannot hold the sun's 200× peak as exactly.
+    assert!(sh_worst > 0.01, "{sh_worst}");
+    let o = lumo(
+        &d,
+        &[
+            "bake",
+            "input.hdr",
+            "-o",
+            "c.ktx2",
+            "--irradiance-cube",
+            "--irradiance-size",
+            "0",
+        ],
+    );
+    assert_fails(&o, &["--irradiance-size 0"], &d);
+}

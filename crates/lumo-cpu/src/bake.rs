@@ -1,6 +1,7 @@
 //! The parallel driver of lumo-core's precomputed IBL: prefiltered specular
 //! mip chains (faces × rows with rayon).
 
+use lumo_core::bake::irradiance;
 use lumo_core::bake::prefilter::{lobe_normalization, texel_dir, BrightTexels, PrefilterKernel, RoughnessMapping};
 use lumo_core::environment::cube::{CubeLevel, CubeMap};
 use lumo_core::glam::Vec3;
@@ -132,6 +133,28 @@ pub fn prefilter_cube_split(
         levels.push(CubeLevel::new(n, faces));
     }
     CubeMap { levels }
+}
+
+/// The diffuse irradiance cube (one `size`² level of E/π,
+/// `lumo_core::bake::irradiance`) of `source`, convolved from its box mip
+/// of at most [`irradiance::SOURCE_SIZE`]², rows in parallel.
+pub fn irradiance_cube(source: &CubeMap, size: usize) -> CubeMap {
+    let n = size.max(1);
+    let level = irradiance::source_level(&source.levels, irradiance::SOURCE_SIZE).unwrap_or(&source.levels[0]);
+    let q = irradiance::CosineQuadrature::new(level);
+    let rows: Vec<Vec<Vec3>> = (0..6 * n)
+        .into_par_iter()
+        .map(|fy| {
+            (0..n)
+                .map(|x| irradiance::irradiance_texel(&q, fy / n, x, fy % n, n))
+                .collect()
+        })
+        .collect();
+    let mut it = rows.into_iter();
+    let faces: [Vec<Vec3>; 6] = std::array::from_fn(|_| it.by_ref().take(n).flatten().collect());
+    CubeMap {
+        levels: vec![CubeLevel::new(n, faces)],
+    }
 }
 
 /// Everything the `prefiltered` mode needs for `scene` under `env`: the

@@ -4,5 +4,6 @@
 //! parallelism and progress are the caller's (lumo-cpu drives them with rayon).
 
 pub mod dfg;
+pub mod irradiance;
 pub mod prefilter;
 pub mod sh;
