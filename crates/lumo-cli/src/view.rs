@@ -42,6 +42,10 @@ pub struct ViewArgs {
     /// Multiple-scattering energy compensation (prefiltered).
     #[arg(long)]
     pub multiscatter: bool,
+    /// Count fragment-shader invocations per pixel for an exact overdraw
+    /// ratio (slower; otherwise the adapter's pipeline statistics).
+    #[arg(long)]
+    pub count_overdraw: bool,
     /// Shade without the depth pre-pass.
     #[arg(long)]
     pub no_prepass: bool,
@@ -175,6 +179,7 @@ pub fn run(args: ViewArgs) -> Result<(), String> {
     settings.mc.cosine_diffuse = args.cosine;
     settings.mc.filtered = !args.no_filter;
     settings.multiscatter = args.multiscatter;
+    settings.count_overdraw = args.count_overdraw;
     // The physical camera: the scene's, any flag overriding its setting
     // (sunny-16 defaults for the rest), as `lumo render` does.
     let any = args.aperture.is_some() || args.shutter.is_some() || args.iso.is_some();
@@ -241,11 +246,16 @@ pub fn run(args: ViewArgs) -> Result<(), String> {
     if scripted {
         for b in &report.bench {
             crate::outln!(
-                "view bench {:<12} {}x{} {:>4} spp/frame  {:>7.2} fps  {:>8.1} ms/frame  gpu {}  overdraw {}  ({} frames, {})",
+                "view bench {:<12} {}x{} {:>14}  {:>7.2} fps  {:>8.1} ms/frame  gpu {}  overdraw {}  ({} frames, {})",
                 b.mode.name(),
                 b.width,
                 b.height,
-                b.samples_per_frame,
+                // The split sum samples nothing; its frames move the sub-pixel position.
+                if b.mode == ViewMode::Prefiltered {
+                    "split sum".to_string()
+                } else {
+                    format!("{} spp/frame", b.samples_per_frame)
+                },
                 b.fps(),
                 1e3 / b.fps().max(1e-9),
                 b.gpu_ms.map_or("n/a".into(), |g| format!("{g:.1} ms")),

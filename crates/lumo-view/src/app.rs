@@ -147,6 +147,8 @@ struct Gfx {
     surface_config: wgpu::SurfaceConfiguration,
     ctx: GpuContext,
     renderer: Renderer,
+    /// The renderer counts fragment invocations per pixel.
+    counting: bool,
     genv: GpuEnvironment,
     display: Display,
     view: ViewTexture,
@@ -384,8 +386,9 @@ impl App {
             ));
         }
         let genv = GpuEnvironment::upload(&ctx, self.shade.environment());
-        let renderer = Renderer::new(&ctx, &self.state.scene, &genv, self.state.settings.render_options())
-            .map_err(|e| format!("{e}"))?;
+        let counting = self.state.settings.count_overdraw;
+        let renderer =
+            new_renderer(&ctx, &self.state.scene, &genv, &self.state.settings).map_err(|e| format!("{e}"))?;
         self.drawn_brdf = self.state.scene.brdf;
         let display = Display::new(&ctx, VIEW_FORMAT).map_err(|e| e.to_string())?;
         let egui_ctx = egui::Context::default();
@@ -417,6 +420,7 @@ impl App {
             surface_config,
             ctx,
             renderer,
+            counting,
             genv,
             display,
             view: ViewTexture {
@@ -449,6 +453,18 @@ impl App {
             // The prefiltered IBL carries its own rotation and intensity.
             self.shading_dirty |= st.settings.mode == ViewMode::Prefiltered;
             self.display_dirty = true;
+        }
+        if st.changes.options && st.settings.count_overdraw != g.counting {
+            // Counting is a property of the renderer's pipelines: a new one.
+            match new_renderer(&g.ctx, &st.scene, &g.genv, &st.settings) {
+                Ok(r) => {
+                    g.renderer = r;
+                    g.counting = st.settings.count_overdraw;
+                    self.shade.renderer_replaced();
+                    self.shading_dirty = true;
+                }
+                Err(e) => st.settings_refused(&e.to_string()),
+            }
         }
         if st.changes.options {
             let result = g
@@ -980,6 +996,21 @@ impl ScriptRun {
     /// Whether the renderer has drawn the frames a (non-benchmark) script asks for.
     fn script_finished_frames(&self, renderer: &Renderer) -> bool {
         self.script.load.is_none() && renderer.frames() >= self.script.frames
+    }
+}
+
+/// A renderer for `scene` under `genv` with `settings`' options, counting
+/// fragment invocations if asked.
+fn new_renderer(
+    ctx: &GpuContext,
+    scene: &Scene,
+    genv: &GpuEnvironment,
+    settings: &ViewSettings,
+) -> Result<Renderer, GpuError> {
+    if settings.count_overdraw {
+        Renderer::new_counting(ctx, scene, genv, settings.render_options())
+    } else {
+        Renderer::new(ctx, scene, genv, settings.render_options())
     }
 }
 

@@ -161,6 +161,10 @@ pub struct ViewSettings {
     pub target_spp: u64,
     /// Multiple-scattering energy compensation in the prefiltered mode.
     pub multiscatter: bool,
+    /// Count fragment-shader invocations per pixel (atomic counters, slower)
+    /// for an exact overdraw ratio; otherwise the adapter's pipeline
+    /// statistics, which llvmpipe takes before the depth test.
+    pub count_overdraw: bool,
 }
 
 impl Default for ViewSettings {
@@ -174,6 +178,7 @@ impl Default for ViewSettings {
             tonemap: Tonemap::default(),
             target_spp: 1 << 16,
             multiscatter: false,
+            count_overdraw: false,
         }
     }
 }

@@ -61,6 +61,11 @@ impl ShadingData {
         self.bake = None;
     }
 
+    /// A new renderer holds none of the uploads.
+    pub fn renderer_replaced(&mut self) {
+        self.reference_for = None;
+    }
+
     pub fn baking(&self) -> bool {
         self.bake.is_some()
     }

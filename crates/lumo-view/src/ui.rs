@@ -156,9 +156,14 @@ fn status(ui: &mut egui::Ui, state: &ViewerState, info: &FrameInfo) {
         );
         ui.end_row();
         ui.label("overdraw");
+        let how = if s.count_overdraw {
+            "counted"
+        } else {
+            "pipeline statistics"
+        };
         ui.label(match (info.stats.overdraw, info.stats.fragment_invocations) {
-            (Some(o), Some(n)) => format!("{o:.3} ({n} fragments)"),
-            (Some(o), None) => format!("{o:.3}"),
+            (Some(o), Some(n)) => format!("{o:.3} ({n} fragments, {how})"),
+            (Some(o), None) => format!("{o:.3} ({how})"),
             _ => "n/a (no pipeline statistics)".into(),
         })
         .on_hover_text("fragment-shader invocations per covered pixel: 1 = each pixel shaded once");
@@ -267,6 +272,13 @@ fn estimator(ui: &mut egui::Ui, state: &mut ViewerState, out: &mut UiOutput) {
     changed |= ui
         .checkbox(&mut s.prepass, "depth pre-pass")
         .on_hover_text("shade each covered pixel once (overdraw 1)")
+        .changed();
+    changed |= ui
+        .checkbox(&mut s.count_overdraw, "count overdraw exactly (slower)")
+        .on_hover_text(
+            "per-pixel atomic counters in the shading pass; otherwise the adapter's \
+             pipeline statistics, which llvmpipe takes before the depth test",
+        )
         .changed();
     ui.horizontal(|ui| {
         ui.label("seed");
