@@ -16,6 +16,7 @@
 //! WGSL function with a Rust twin in a compute shader on a grid of inputs
 //! and compare (relative error < 1e-4, hashes bit-exact).
 
+pub mod bake;
 pub mod context;
 pub mod display;
 pub mod environment;

@@ -51,6 +51,7 @@ pub enum Module {
     Light,
     BakeDfg,
     BakeSh,
+    BakePrefilter,
     Estimate,
     Mc,
     Prefiltered,
@@ -59,7 +60,7 @@ pub enum Module {
 
 impl Module {
     /// Every module, in composition order.
-    pub const ALL: [Module; 19] = [
+    pub const ALL: [Module; 20] = [
         Module::Math,
         Module::Color,
         Module::BrdfFresnel,
@@ -75,6 +76,7 @@ impl Module {
         Module::Light,
         Module::BakeDfg,
         Module::BakeSh,
+        Module::BakePrefilter,
         Module::Estimate,
         Module::Mc,
         Module::Prefiltered,
@@ -100,6 +102,7 @@ impl Module {
             Module::Estimate => "estimate/estimate.wgsl",
             Module::BakeDfg => "bake/dfg.wgsl",
             Module::BakeSh => "bake/sh.wgsl",
+            Module::BakePrefilter => "bake/prefilter.wgsl",
             Module::Mc => "estimate/mc.wgsl",
             Module::Prefiltered => "estimate/prefiltered.wgsl",
             Module::Tonemap => "tonemap.wgsl",
@@ -125,6 +128,7 @@ impl Module {
             Module::Estimate => include_str!("../shaders/estimate/estimate.wgsl"),
             Module::BakeDfg => include_str!("../shaders/bake/dfg.wgsl"),
             Module::BakeSh => include_str!("../shaders/bake/sh.wgsl"),
+            Module::BakePrefilter => include_str!("../shaders/bake/prefilter.wgsl"),
             Module::Mc => include_str!("../shaders/estimate/mc.wgsl"),
             Module::Prefiltered => include_str!("../shaders/estimate/prefiltered.wgsl"),
             Module::Tonemap => include_str!("../shaders/tonemap.wgsl"),
@@ -151,6 +155,7 @@ impl Module {
             Estimate => &[Sampling, Material, Light],
             Mc => &[Sampling, Material, Estimate],
             Prefiltered => &[Environment, Material, BakeDfg, BakeSh, Estimate],
+            BakePrefilter => &[EnvironmentCube, Sampling],
         }
     }
 }
