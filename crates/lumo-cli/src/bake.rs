@@ -54,6 +54,10 @@ pub struct BakeArgs {
     /// Face size of the irradiance cube.
     #[arg(long, default_value_t = 32)]
     pub irradiance_size: usize,
+    /// cpu (rayon), gpu (lumo-gpu's compute shaders: a hardware GPU, else a
+    /// software adapter) or auto (gpu if any adapter, else cpu).
+    #[arg(long, default_value = "cpu")]
+    pub device: crate::render::Device,
     /// Print the wall time of every stage (read, resample, SH, each mip, LUT, write).
     #[arg(long)]
     pub timings: bool,
@@ -150,19 +154,19 @@ pub fn run(args: BakeArgs) -> Result<(), String> {
         bar.set_draw_target(ProgressDrawTarget::stderr());
     }
     let cap = args.samples;
-    let specular = pool.install(|| {
-        lumo_cpu::bake::prefilter_cube_mapped(
-            &src_cube,
-            args.size,
-            mips,
-            &mapping,
-            &|m| {
-                let n = default_samples_for_roughness(mapping.roughness(m, mips));
-                cap.map_or(n, |c| n.min(c).max(1))
-            },
-            &|n| bar.inc(n as u64),
-        )
-    });
+    let samples = |m: usize| {
+        let n = default_samples_for_roughness(mapping.roughness(m, mips));
+        cap.map_or(n, |c| n.min(c).max(1))
+    };
+    let gpu = crate::bake_gpu::prefilter(&args, &src_cube, mips, &mapping, &samples, &|n| bar.inc(n as u64))?;
+    let specular = match gpu {
+        Some(chain) => chain,
+        None => pool.install(|| {
+            lumo_cpu::bake::prefilter_cube_mapped(&src_cube, args.size, mips, &mapping, &samples, &|n| {
+                bar.inc(n as u64)
+            })
+        }),
+    };
     bar.finish_and_clear();
     stage(format!("prefilter ({mips} mips)"));
     let irradiance_cube = args

@@ -3,6 +3,7 @@
 
 mod bake;
 mod bake_check;
+mod bake_gpu;
 mod bench;
 mod bench_gpu;
 mod compare;

@@ -199,3 +199,31 @@ fn gpu_png_is_the_gpu_tone_mapped_render() {
         assert!(exact * 100 >= got.len() * 99, "{tonemap}: {exact} of {}", got.len());
     }
 }
+
+/// `lumo bake --device gpu` (lumo-gpu's compute shaders) writes the chain
+/// the CPU bake writes, within the GPU bake's stated tolerance: relative
+/// RMSE per mip < 2e-3 (half-float source texels, the seamless filter's
+/// edge convention; lumo-gpu's tests/bake.rs measures ≤ 7.9e-4).
+#[test]
+fn gpu_bake_matches_the_cpu_bake() {
+    let d = scratch("bake");
+    ok(&lumo(&d, &["bake", "sky", "--size", "64", "-o", "cpu.ktx2", "-q"]));
+    let o = lumo(&d, &["bake", "sky", "--size", "64", "--device", "gpu", "-o", "gpu.ktx2"]);
+    ok(&o);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("baking on"));
+    let (c, _) = lumo_io::ktx2::read_ktx2_cube(&d.join("cpu.ktx2")).unwrap();
+    let (g, _) = lumo_io::ktx2::read_ktx2_cube(&d.join("gpu.ktx2")).unwrap();
+    assert_eq!(c.levels.len(), g.levels.len());
+    for (m, (lc, lg)) in c.levels.iter().zip(&g.levels).enumerate() {
+        let (mut num, mut den) = (0.0f64, 0.0f64);
+        for f in 0..6 {
+            for (a, b) in lg.faces[f].iter().zip(&lc.faces[f]) {
+                num += (*a - *b).length_squared() as f64;
+                den += b.length_squared() as f64;
+            }
+        }
+        let e = (num / den.max(1e-30)).sqrt();
+        eprintln!("mip {m}: GPU vs CPU bake relative RMSE {e:.2e}");
+        assert!(e < 2e-3, "mip {m}: {e}");
+    }
+}
