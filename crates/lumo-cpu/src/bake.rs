@@ -179,16 +179,17 @@ pub fn bake_ibl(
     )
 }
 
-/// Size of the DFG tables of the `prefiltered` mode: (A, B) are smooth in
-/// n·v and roughness, and bilinear lookups of a 32² table at 1024 samples
-/// per texel differ from the integral by well under 1 % (`bake::dfg` tests).
+/// Size of the DFG tables of the `prefiltered` mode (the size it has used
+/// since it landed): (A, B) are smooth in n·v and roughness and are read
+/// bilinearly; 1024 samples per texel put the Monte Carlo error near 1e-3
+/// (64² tables: 1.1e-3 worst texel against 8192 samples).
 pub const RENDER_DFG_SIZE: usize = 32;
 /// Samples per texel of those tables.
 pub const RENDER_DFG_SAMPLES: u32 = 1024;
 
 /// One DFG table ([`RENDER_DFG_SIZE`]²) for each (distribution, shadowing)
-/// pair `scene`'s materials use, built in parallel. Cheap (~10 ms per table
-/// on one core), so a render from a baked file computes them rather than
+/// pair `scene`'s materials use, built in parallel. Cheap (~0.1 s per table
+/// on one core: 32² texels × 1024 samples), so a render from a baked file computes them rather than
 /// reading a baked table whose model may not be the scene's.
 pub fn dfg_tables(
     scene: &lumo_core::scene::Scene,
