@@ -231,6 +231,8 @@ struct App {
     screenshot_dir: PathBuf,
     /// The script is done: the next window frame is its last.
     finishing: bool,
+    /// The window was closed or destroyed: no more frames.
+    closed: bool,
 }
 
 impl App {
@@ -268,6 +270,7 @@ impl App {
             report: Report::default(),
             screenshot_dir: std::env::current_dir().unwrap_or_else(|_| PathBuf::from(".")),
             finishing: false,
+            closed: false,
         }
     }
 
@@ -1058,13 +1061,24 @@ impl ApplicationHandler for App {
     }
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        if matches!(event, WindowEvent::Destroyed) {
+            // Destroyed from outside (not closed): nothing may touch it now.
+            self.closed = true;
+            event_loop.exit();
+        }
+        if self.closed {
+            return;
+        }
         let Some(g) = self.gfx.as_mut() else { return };
         let response = g.egui_state.on_window_event(&g.window, &event);
         if response.repaint {
             g.window.request_redraw();
         }
         match event {
-            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::CloseRequested => {
+                self.closed = true;
+                event_loop.exit();
+            }
             // A minimised window reports 0 × 0, which no surface takes.
             WindowEvent::Resized(size) if size.width > 0 && size.height > 0 => {
                 g.surface_config.width = size.width;
@@ -1082,6 +1096,9 @@ impl ApplicationHandler for App {
     }
 
     fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        if self.closed {
+            return;
+        }
         let Some(g) = self.gfx.as_ref() else { return };
         let busy = self.script.is_some()
             || self.state.loading().is_some()

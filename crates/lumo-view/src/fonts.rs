@@ -1,8 +1,9 @@
 //! The panel's fonts. egui 0.38 draws no text without fonts, and its
 //! `default_fonts` feature needs `epaint_default_fonts` 0.38, which this
-//! workspace's registry does not carry; the 0.37 crate holds the same
+//! workspace's registry does not carry; the 0.37 crate holds egui's
 //! typefaces (Ubuntu Light for text, Hack for monospace, egui's icon font),
-//! installed here as epaint's own `FontDefinitions::default` does.
+//! installed here as epaint 0.38's `FontDefinitions::default` installs its
+//! own (without the optional emoji fonts).
 
 use egui::{FontData, FontDefinitions, FontFamily, FontTweak};
 use std::sync::Arc;

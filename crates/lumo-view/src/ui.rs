@@ -580,15 +580,17 @@ fn image_view(
         );
     }
     let shift = ui.input(|i| i.modifiers.shift);
-    let d = response.drag_delta();
+    // The pointer's motion this frame, also on the frame the button comes
+    // up: a slow frame (a software adapter) may hold the last motion and
+    // the release together, and that motion is part of the drag.
+    let d = ui.input(|i| i.pointer.delta());
+    let by = |b| response.dragged_by(b) || response.drag_stopped_by(b);
     if d != egui::Vec2::ZERO {
-        if response.dragged_by(egui::PointerButton::Secondary)
-            || response.dragged_by(egui::PointerButton::Middle)
-            || (shift && response.dragged_by(egui::PointerButton::Primary))
-        {
+        use egui::PointerButton::{Middle, Primary, Secondary};
+        if by(Secondary) || by(Middle) || (shift && by(Primary)) {
             state.orbit.pan(d.x, d.y, rect.height());
             state.camera_moved();
-        } else if response.dragged_by(egui::PointerButton::Primary) {
+        } else if by(Primary) {
             state.orbit.orbit(d.x, d.y);
             state.camera_moved();
         }
