@@ -208,7 +208,10 @@ fn gpu_png_is_the_gpu_tone_mapped_render() {
 fn gpu_bake_matches_the_cpu_bake() {
     let d = scratch("bake");
     ok(&lumo(&d, &["bake", "sky", "--size", "64", "-o", "cpu.ktx2", "-q"]));
-    let o = lumo(&d, &["bake", "sky", "--size", "64", "--device", "gpu", "-o", "gpu.ktx2"]);
+    let o = lumo(
+        &d,
+        &["bake", "sky", "--size", "64", "--device", "gpu", "-o", "gpu.ktx2"],
+    );
     ok(&o);
     assert!(String::from_utf8_lossy(&o.stderr).contains("baking on"));
     let (c, _) = lumo_io::ktx2::read_ktx2_cube(&d.join("cpu.ktx2")).unwrap();
