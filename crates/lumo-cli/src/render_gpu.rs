@@ -105,7 +105,7 @@ pub fn gpu_render(
         }
         if !quiet && frames > 1 {
             eprintln!(
-                "lumo: {} progressive {} frames, {} samples per pixel, {:.1} ms GPU time per frame",
+                "lumo: {} progressive {} frames, {} {} per pixel, {:.1} ms GPU time per frame",
                 r.frames(),
                 match settings.mode {
                     Mode::Reference => "reference (MIS)",
@@ -113,6 +113,11 @@ pub fn gpu_render(
                     Mode::Mc => "mc (unfiltered lookups)",
                 },
                 r.samples_per_pixel(),
+                if settings.mode == Mode::Prefiltered {
+                    "sub-pixel positions"
+                } else {
+                    "samples"
+                },
                 gpu_ms / r.frames() as f64
             );
         }

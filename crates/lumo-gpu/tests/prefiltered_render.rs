@@ -90,6 +90,7 @@ fn prefiltered_mode_switches_back() {
     let mc = r.read_image(&ctx).unwrap();
     r.set_prefiltered(&ctx, Some((&ibl, 0.0))).unwrap();
     r.render_frame(&ctx);
+    assert_eq!(r.samples_per_pixel(), 1, "the split sum samples nothing");
     let pre = r.read_image(&ctx).unwrap();
     assert_ne!(pre.pixels, mc.pixels);
     r.set_prefiltered(&ctx, None).unwrap();

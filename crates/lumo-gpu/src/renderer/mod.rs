@@ -344,9 +344,14 @@ impl Renderer {
     }
 
     /// Samples per pixel in the current mean: every progressive frame adds
-    /// N_d + N_s; without progressive mode the frames are equal, so N_d + N_s.
+    /// N_d + N_s (mc, reference) or one sub-pixel position (prefiltered,
+    /// which does not sample the environment); without progressive mode the
+    /// frames are equal, so one frame's worth.
     pub fn samples_per_pixel(&self) -> u64 {
-        let per_frame = (self.opts.mc.diffuse_samples + self.opts.mc.specular_samples) as u64;
+        let per_frame = match self.res.shading {
+            Shading::Prefiltered => 1,
+            Shading::Mc | Shading::Reference => (self.opts.mc.diffuse_samples + self.opts.mc.specular_samples) as u64,
+        };
         if self.opts.progressive {
             per_frame * self.frames as u64
         } else if self.frames > 0 {
