@@ -293,6 +293,23 @@ pub fn blinn_phong_sample_half(u: Vec2, alpha: f32) -> DirSample {
 /// direction (z up). Returned pdf is of h: G1(v) max(0, v·h) D(h) / (n·v).
 #[inline]
 pub fn ggx_vndf_sample(u: Vec2, v: Vec3, alpha: f32) -> DirSample {
+    ggx_vndf_sample_disk(vndf_disk_point(u), v, alpha)
+}
+
+/// The uniform point on the unit disk that [`ggx_vndf_sample`] draws from
+/// `u` (polar: r = √u.x, φ = 2π u.y). It depends on `u` alone, so a caller
+/// that reuses one point set for many (v, α) — the DFG table — computes it
+/// once; [`ggx_vndf_sample_disk`] of it is bit-identical to the sample.
+#[inline]
+pub fn vndf_disk_point(u: Vec2) -> Vec2 {
+    let r = u.x.sqrt();
+    let phi = TAU * u.y;
+    Vec2::new(r * phi.cos(), r * phi.sin())
+}
+
+/// [`ggx_vndf_sample`] from its disk point ([`vndf_disk_point`]).
+#[inline]
+pub fn ggx_vndf_sample_disk(disk: Vec2, v: Vec3, alpha: f32) -> DirSample {
     // Stretch the view vector to the hemisphere configuration.
     let vh = Vec3::new(alpha * v.x, alpha * v.y, v.z).normalize();
     // Orthonormal basis around vh (with the special case vh = z).
@@ -304,10 +321,8 @@ pub fn ggx_vndf_sample(u: Vec2, v: Vec3, alpha: f32) -> DirSample {
     };
     let t2 = vh.cross(t1);
     // Uniform point on the projected disk, warped onto the visible half.
-    let r = u.x.sqrt();
-    let phi = TAU * u.y;
-    let p1 = r * phi.cos();
-    let mut p2 = r * phi.sin();
+    let p1 = disk.x;
+    let mut p2 = disk.y;
     let s = 0.5 * (1.0 + vh.z);
     p2 = (1.0 - s) * (1.0 - p1 * p1).max(0.0).sqrt() + s * p2;
     let nh = t1 * p1 + t2 * p2 + vh * (1.0 - p1 * p1 - p2 * p2).max(0.0).sqrt();

@@ -36,7 +36,9 @@
 
 use crate::brdf::{clamp_dot, BrdfModel, Distribution, Shadowing};
 use crate::material::{Material, SurfacePoint};
-use crate::sampling::{cosine_hemisphere, ggx_vndf_sample, half_to_light_pdf, hammersley, reflect};
+use crate::sampling::{
+    cosine_hemisphere, ggx_vndf_sample_disk, half_to_light_pdf, hammersley, reflect, vndf_disk_point,
+};
 use glam::{Vec2, Vec3};
 
 /// The DFG table: `size`² texels of [A, B, diffuse], row-major with n·v
@@ -65,17 +67,48 @@ pub fn surface_point(roughness: f32, distribution: Distribution, shadowing: Shad
 /// [A, B, diffuse albedo] at n·v = `mu` for the lobe of `sp`, from `samples`
 /// Hammersley points (the integrand of one table texel).
 pub fn integrate(sp: &SurfacePoint, mu: f32, samples: u32) -> [f32; 3] {
+    integrate_with(sp, mu, &sample_points(samples))
+}
+
+/// One Hammersley point of [`integrate`] with what it maps to regardless of
+/// the texel: its VNDF disk point and its cosine-weighted direction.
+#[derive(Clone, Copy, Debug)]
+pub struct SamplePoint {
+    pub u: Vec2,
+    pub disk: Vec2,
+    pub cosine_dir: Vec3,
+}
+
+/// The points of [`integrate`]: the same for every texel of a table, so
+/// [`build`] computes them once (the trigonometry of the VNDF disk and of
+/// the cosine lobe was two fifths of the table's time) — the sums are
+/// bit-identical to computing them per texel.
+pub fn sample_points(samples: u32) -> Vec<SamplePoint> {
     let n = samples.max(1);
+    (0..n)
+        .map(|i| {
+            let u = hammersley(i, n);
+            SamplePoint {
+                u,
+                disk: vndf_disk_point(u),
+                cosine_dir: cosine_hemisphere(u).dir,
+            }
+        })
+        .collect()
+}
+
+/// [`integrate`] over precomputed [`sample_points`].
+pub fn integrate_with(sp: &SurfacePoint, mu: f32, points: &[SamplePoint]) -> [f32; 3] {
+    let n = points.len().max(1) as u32;
     let mu = mu.clamp(1e-4, 1.0);
     let v = Vec3::new((1.0 - mu * mu).max(0.0).sqrt(), 0.0, mu);
     let (mut a, mut b, mut c) = (0.0f64, 0.0f64, 0.0f64);
-    for i in 0..n {
-        let u = hammersley(i, n);
+    for &SamplePoint { u, disk, cosine_dir } in points {
         // Specular.
         let (h, pdf_h) = match sp.distribution {
             Distribution::Ggx => {
                 // The sample carries its pdf (Heitz 2018, eq. 3).
-                let s = ggx_vndf_sample(u, v, sp.alpha);
+                let s = ggx_vndf_sample_disk(disk, v, sp.alpha);
                 (s.dir, s.pdf)
             }
             _ => {
@@ -96,7 +129,7 @@ pub fn integrate(sp: &SurfacePoint, mu: f32, samples: u32) -> [f32; 3] {
             }
         }
         // Diffuse (white albedo), cosine-weighted: weight f_d π.
-        let l = cosine_hemisphere(u).dir;
+        let l = cosine_dir;
         if l.z > 0.0 {
             let l_dot_h = (v + l).normalize().dot(l).max(0.0);
             c += (sp.diffuse_brdf(mu, l.z, l_dot_h).x * std::f32::consts::PI) as f64;
@@ -110,11 +143,12 @@ pub fn integrate(sp: &SurfacePoint, mu: f32, samples: u32) -> [f32; 3] {
 pub fn build(size: usize, samples: u32, distribution: Distribution, shadowing: Shadowing) -> DfgLut {
     let size = size.max(1);
     let mut data = Vec::with_capacity(size * size);
+    let points = sample_points(samples);
     for j in 0..size {
         let roughness = (j as f32 + 0.5) / size as f32;
         let sp = surface_point(roughness, distribution, shadowing);
         for i in 0..size {
-            data.push(integrate(&sp, (i as f32 + 0.5) / size as f32, samples));
+            data.push(integrate_with(&sp, (i as f32 + 0.5) / size as f32, &points));
         }
     }
     DfgLut { size, data }

@@ -200,17 +200,72 @@ pub const EQUIRECT_TO_CUBE_SUBSAMPLES: usize = 4;
 
 impl CubeMap {
     /// Resample an equirect onto a `size`² cube (box filter over each cube
-    /// texel's footprint) and build the mip chain.
+    /// texel's footprint, EQUIRECT_TO_CUBE_SUBSAMPLES² stratified bilinear
+    /// taps) and build the mip chain.
+    ///
+    /// The taps' equirect coordinates are computed for two faces only: the
+    /// four side faces are the −Z face turned by multiples of 90° about +Y
+    /// (u shifts by ¼, v is the same: face_dir's side faces all have
+    /// y = −t and a rotated (s, 1) in x, z), and −Y is +Y mirrored (rows
+    /// reversed, v → 1 − v). The direction → (u, v) step (a normalisation,
+    /// an atan2 and an acos per tap) was most of the resampling's time; the
+    /// shared coordinates agree with per-face ones to a few ulps
+    /// (tests/cube_resampling.rs).
     pub fn from_equirect(eq: &Equirect, size: usize) -> Self {
         let size = size.max(1);
         let k = EQUIRECT_TO_CUBE_SUBSAMPLES;
+        let n = size * k;
+        // Tap p of an axis: texel p / k, sub-sample p % k — texel_box_mean's positions.
+        let coord = |p: usize| {
+            let (x, i) = (p / k, p % k);
+            2.0 * ((x as f32 + (i as f32 + 0.5) / k as f32) / size as f32) - 1.0
+        };
+        let grid = |f: usize| -> Vec<Vec2> {
+            (0..n * n)
+                .map(|q| super::equirect::dir_to_uv(face_dir(f, coord(q % n), coord(q / n)).normalize()))
+                .collect()
+        };
+        let side = grid(FACE_NEG_Z);
+        let top = grid(FACE_POS_Y);
+        let wrap = |u: f32| {
+            if u >= 1.0 {
+                u - 1.0
+            } else if u < 0.0 {
+                u + 1.0
+            } else {
+                u
+            }
+        };
         let face = |f: usize| -> Vec<Vec3> {
+            // u of side face f = u of −Z + this (see above).
+            let shift = match f {
+                FACE_POS_X => 0.25,
+                FACE_POS_Z => 0.5,
+                FACE_NEG_X => -0.25,
+                _ => 0.0,
+            };
             let mut out = Vec::with_capacity(size * size);
             for y in 0..size {
                 for x in 0..size {
-                    out.push(crate::sampling::texel_box_mean(x, y, size, size, k, |s, t| {
-                        eq.lookup(face_dir(f, 2.0 * s - 1.0, 2.0 * t - 1.0).normalize())
-                    }));
+                    let mut acc = Vec3::ZERO;
+                    for j in 0..k {
+                        for i in 0..k {
+                            let (px, py) = (x * k + i, y * k + j);
+                            let uv = match f {
+                                FACE_POS_Y => top[py * n + px],
+                                FACE_NEG_Y => {
+                                    let t = top[(n - 1 - py) * n + px];
+                                    Vec2::new(t.x, 1.0 - t.y)
+                                }
+                                _ => {
+                                    let t = side[py * n + px];
+                                    Vec2::new(wrap(t.x + shift), t.y)
+                                }
+                            };
+                            acc += eq.bilinear(uv);
+                        }
+                    }
+                    out.push(acc / (k * k) as f32);
                 }
             }
             out
