@@ -111,3 +111,40 @@ fn math_log2_fast(x: f32) -> f32 {
     let p = t * (1.4385476f + t * (-0.6780875f + t * (0.3236423f + t * -0.0842923f)));
     return f32(e) + p;
 }
+
+// The four texels and weights of a bilinear lookup in a W×H lat-long grid,
+// texel (x, y) at ((x + ½)/W, (y + ½)/H), u wrapping and v clamped: twin
+// of math::BilinearTaps::wrap_u. `index` holds the row-major indices of
+// (x0, y0), (x1, y0), (x0, y1), (x1, y1); `t` the weights (tx, ty).
+struct BilinearTaps {
+    index: vec4<u32>,
+    t: vec2<f32>,
+}
+
+fn math_bilinear_taps_wrap_u(u: f32, v: f32, w: u32, h: u32) -> BilinearTaps {
+    let fx = u * f32(w) - 0.5;
+    let fy = clamp(v * f32(h) - 0.5, 0.0, f32(h - 1u));
+    let x0 = math_floor_fast(fx);
+    let y0 = math_floor_fast(fy);
+    let xi = i32(x0);
+    var xi0: u32;
+    if xi < 0 {
+        xi0 = u32(((xi % i32(w)) + i32(w)) % i32(w));
+    } else {
+        xi0 = u32(xi) % w;
+    }
+    let xi1 = select(xi0 + 1u, 0u, xi0 + 1u == w);
+    let yi0 = u32(y0);
+    let yi1 = min(yi0 + 1u, h - 1u);
+    return BilinearTaps(
+        vec4<u32>(yi0 * w + xi0, yi0 * w + xi1, yi1 * w + xi0, yi1 * w + xi1),
+        vec2<f32>(fx - x0, fy - y0),
+    );
+}
+
+// BilinearTaps::blend: (a, b, c, d) the texels at `index`.
+fn math_bilinear_blend(t: BilinearTaps, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>, d: vec3<f32>) -> vec3<f32> {
+    let top = a + (b - a) * t.t.x;
+    let bottom = c + (d - c) * t.t.x;
+    return top + (bottom - top) * t.t.y;
+}

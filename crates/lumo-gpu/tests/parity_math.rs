@@ -124,3 +124,50 @@ fn color_kernels() {
         no_skip,
     );
 }
+
+/// math_bilinear_taps_wrap_u + math_bilinear_blend (the image masks' and the
+/// reference equirect's lookups) against BilinearTaps::wrap_u / blend:
+/// indices bit for bit, weights and blends relative.
+#[test]
+fn bilinear_taps_kernels() {
+    let mut r = rng(9);
+    let sizes = [(1u32, 1u32), (2, 1), (37, 19), (64, 32), (1024, 512)];
+    let recs: Vec<Rec> = (0..N)
+        .map(|i| {
+            let (w, h) = sizes[i % sizes.len()];
+            let u = 1.02 * r.next_f32() - 0.01;
+            let v = 1.2 * r.next_f32() - 0.1;
+            vec![
+                f([u, v, f32::from_bits(w), f32::from_bits(h)]),
+                f([r.next_f32(), r.next_f32(), r.next_f32(), r.next_f32()]),
+            ]
+        })
+        .collect();
+    let body = "let a = argf(0u); let c = argf(1u);
+        let t = math_bilinear_taps_wrap_u(a.x, a.y, bitcast<u32>(a.z), bitcast<u32>(a.w));
+        putu(0u, t.index);
+        let b = math_bilinear_blend(t, vec3<f32>(c.x), vec3<f32>(c.y), vec3<f32>(c.z), vec3<f32>(c.w));
+        putf(1u, vec4<f32>(t.t, b.x, 0.0));";
+    check(
+        "bilinear taps",
+        body,
+        &recs,
+        2,
+        &[],
+        &[
+            bits("math_bilinear_taps_wrap_u index", 0, 0, 4),
+            rel("math_bilinear_taps_wrap_u weights", 1, 0, 2),
+            rel("math_bilinear_blend", 1, 2, 1),
+        ],
+        |rec| {
+            let a = fv(rec, 0);
+            let c = fv(rec, 1);
+            let t = math::BilinearTaps::wrap_u(a[0], a[1], a[2].to_bits() as usize, a[3].to_bits() as usize);
+            vec![
+                common::u(t.index.map(|i| i as u32)),
+                f([t.tx, t.ty, t.blend(c[0], c[1], c[2], c[3]), 0.0]),
+            ]
+        },
+        no_skip,
+    );
+}

@@ -129,30 +129,15 @@ fn render_mask_image(base: u32, u: f32, v: f32) -> f32 {
     if w == 0u || h == 0u {
         return 0.0;
     }
-    let fx = u * f32(w) - 0.5;
-    let fy = clamp(v * f32(h) - 0.5, 0.0, f32(h - 1u));
-    let x0 = math_floor_fast(fx);
-    let y0 = math_floor_fast(fy);
-    let xi = i32(x0);
-    var xi0: u32;
-    if xi < 0 {
-        xi0 = u32(((xi % i32(w)) + i32(w)) % i32(w));
-    } else {
-        xi0 = u32(xi) % w;
-    }
-    let xi1 = select(xi0 + 1u, 0u, xi0 + 1u == w);
-    let yi0 = u32(y0);
-    let yi1 = min(yi0 + 1u, h - 1u);
-    let t = base + 2u;
-    let a = mask_texels[t + yi0 * w + xi0];
-    let b = mask_texels[t + yi0 * w + xi1];
-    let c = mask_texels[t + yi1 * w + xi0];
-    let d = mask_texels[t + yi1 * w + xi1];
-    let tx = fx - x0;
-    let ty = fy - y0;
-    let top = a + (b - a) * tx;
-    let bottom = c + (d - c) * tx;
-    return top + (bottom - top) * ty;
+    let t = math_bilinear_taps_wrap_u(u, v, w, h);
+    let o = base + 2u;
+    return math_bilinear_blend(
+        t,
+        vec3<f32>(mask_texels[o + t.index.x]),
+        vec3<f32>(mask_texels[o + t.index.y]),
+        vec3<f32>(mask_texels[o + t.index.z]),
+        vec3<f32>(mask_texels[o + t.index.w]),
+    ).x;
 }
 
 // Mask::sample at uv (u wraps, v clamps).

@@ -23,35 +23,22 @@ const DIM_ENV: u32 = 3u;
 const DIM_BRDF: u32 = 4u;
 const DIM_LOBE: u32 = 5u;
 
-// The equirect texel (x, y) (EnvSampler's and Equirect's layout).
-fn reference_texel(x: u32, y: u32) -> vec3<f32> {
-    let i = globals.env_texels_offset + 3u * (y * globals.env_width + x);
-    return vec3<f32>(env_tables[i], env_tables[i + 1u], env_tables[i + 2u]);
+// The equirect texel at row-major index i (EnvSampler's and Equirect's layout).
+fn reference_texel(i: u32) -> vec3<f32> {
+    let k = globals.env_texels_offset + 3u * i;
+    return vec3<f32>(env_tables[k], env_tables[k + 1u], env_tables[k + 2u]);
 }
 
-// Equirect::bilinear at uv (math::BilinearTaps::wrap_u).
+// Equirect::bilinear at uv.
 fn reference_equirect_bilinear(uv: vec2<f32>) -> vec3<f32> {
-    let w = globals.env_width;
-    let h = globals.env_height;
-    let fx = uv.x * f32(w) - 0.5;
-    let fy = clamp(uv.y * f32(h) - 0.5, 0.0, f32(h - 1u));
-    let x0 = math_floor_fast(fx);
-    let y0 = math_floor_fast(fy);
-    let xi = i32(x0);
-    var xi0: u32;
-    if xi < 0 {
-        xi0 = u32(((xi % i32(w)) + i32(w)) % i32(w));
-    } else {
-        xi0 = u32(xi) % w;
-    }
-    let xi1 = select(xi0 + 1u, 0u, xi0 + 1u == w);
-    let yi0 = u32(y0);
-    let yi1 = min(yi0 + 1u, h - 1u);
-    let tx = fx - x0;
-    let ty = fy - y0;
-    let top = reference_texel(xi0, yi0) + (reference_texel(xi1, yi0) - reference_texel(xi0, yi0)) * tx;
-    let bottom = reference_texel(xi0, yi1) + (reference_texel(xi1, yi1) - reference_texel(xi0, yi1)) * tx;
-    return top + (bottom - top) * ty;
+    let t = math_bilinear_taps_wrap_u(uv.x, uv.y, globals.env_width, globals.env_height);
+    return math_bilinear_blend(
+        t,
+        reference_texel(t.index.x),
+        reference_texel(t.index.y),
+        reference_texel(t.index.z),
+        reference_texel(t.index.w),
+    );
 }
 
 // Environment::radiance: world direction → ground-truth radiance.
