@@ -20,7 +20,8 @@
 mod common;
 
 use common::{
-    compare, compare_with, ctx, dot_at, f, fv, rel, rng, run_kernel, surface_points, u, unit, v3, v4, Rec, N,
+    compare, compare_with, ctx, dot_at, f, fv, rel, rng, run_kernel, run_kernel_with, surface_points, u, unit, v3, v4,
+    Extra, Rec, N,
 };
 use glam::Vec3;
 use lumo_core::bake::dfg::{self, DfgLut};
@@ -42,7 +43,6 @@ use lumo_gpu::shaders::{self, Module};
 use lumo_gpu::GpuSurfacePoint;
 use std::mem::{offset_of, size_of};
 use std::sync::OnceLock;
-use wgpu::util::DeviceExt;
 
 /// Above this condition number an SH sum is f32-limited (50 × 9 terms ×
 /// 6e-8 ≈ 3e-5 worst-case rounding, under the 1e-4 bound).
@@ -176,136 +176,15 @@ fn run_ibl_kernel(
     out_stride: usize,
     sps: &[GpuSurfacePoint],
 ) -> Vec<Vec<[u32; 4]>> {
-    let ctx = ctx();
-    let in_stride = records[0].len();
-    let n = records.len();
-    let src = format!(
-        "{lib}
-// ---- parity kernel `{name}` ----
-@group(0) @binding(0) var<storage, read> parity_in: array<vec4<u32>>;
-@group(0) @binding(1) var<storage, read_write> parity_out: array<vec4<u32>>;
-@group(0) @binding(2) var<storage, read> parity_sp: array<SurfacePoint>;
-@group(0) @binding(7) var<uniform> prefiltered: PrefilteredParams;
+    let extra = Extra {
+        decls: "@group(0) @binding(7) var<uniform> prefiltered: PrefilteredParams;
 @group(0) @binding(8) var<storage, read> dfg_texels: array<vec4<f32>>;
 @group(0) @binding(9) var prefiltered_cube: texture_cube<f32>;
-@group(0) @binding(10) var prefiltered_sampler: sampler;
-const IN_STRIDE: u32 = {in_stride}u;
-const OUT_STRIDE: u32 = {out_stride}u;
-const N_RECORDS: u32 = {n}u;
-var<private> rec: u32;
-fn argu(k: u32) -> vec4<u32> {{ return parity_in[rec * IN_STRIDE + k]; }}
-fn argf(k: u32) -> vec4<f32> {{ return bitcast<vec4<f32>>(parity_in[rec * IN_STRIDE + k]); }}
-fn putf(k: u32, v: vec4<f32>) {{ parity_out[rec * OUT_STRIDE + k] = bitcast<vec4<u32>>(v); }}
-@compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>) {{
-    rec = gid.x;
-    if rec >= N_RECORDS {{ return; }}
-    {body}
-}}
-",
-        lib = shaders::library()
-    );
-    if let Err(e) = shaders::validate(&src) {
-        panic!("kernel {name} does not validate:\n{e}");
-    }
-    let device = &ctx.device;
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some(name),
-        source: wgpu::ShaderSource::Wgsl(src.into()),
-    });
-    let storage = |binding: u32, read_only: bool| wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only },
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
+@group(0) @binding(10) var prefiltered_sampler: sampler;",
+        layout: GpuPrefiltered::layout_entries(7, wgpu::ShaderStages::COMPUTE).to_vec(),
+        binds: gpu.bind_entries(7).to_vec(),
     };
-    let mut entries = vec![storage(0, true), storage(1, false), storage(2, true)];
-    entries.extend(GpuPrefiltered::layout_entries(7, wgpu::ShaderStages::COMPUTE));
-    let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some(name),
-        entries: &entries,
-    });
-    let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some(name),
-        bind_group_layouts: &[Some(&bgl)],
-        immediate_size: 0,
-    });
-    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some(name),
-        layout: Some(&layout),
-        module: &module,
-        entry_point: Some("main"),
-        compilation_options: Default::default(),
-        cache: None,
-    });
-    let input: Vec<[u32; 4]> = records.iter().flatten().copied().collect();
-    let in_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some("parity in"),
-        contents: bytemuck::cast_slice(&input),
-        usage: wgpu::BufferUsages::STORAGE,
-    });
-    let sp_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some("parity surface points"),
-        contents: bytemuck::cast_slice(sps),
-        usage: wgpu::BufferUsages::STORAGE,
-    });
-    let out_size = (n * out_stride * 16) as u64;
-    let out_buf = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("parity out"),
-        size: out_size,
-        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-        mapped_at_creation: false,
-    });
-    let read_buf = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("parity readback"),
-        size: out_size,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    let mut bind_entries = vec![
-        wgpu::BindGroupEntry {
-            binding: 0,
-            resource: in_buf.as_entire_binding(),
-        },
-        wgpu::BindGroupEntry {
-            binding: 1,
-            resource: out_buf.as_entire_binding(),
-        },
-        wgpu::BindGroupEntry {
-            binding: 2,
-            resource: sp_buf.as_entire_binding(),
-        },
-    ];
-    bind_entries.extend(gpu.bind_entries(7));
-    let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some(name),
-        layout: &bgl,
-        entries: &bind_entries,
-    });
-    let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(name) });
-    {
-        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some(name),
-            timestamp_writes: None,
-        });
-        pass.set_pipeline(&pipeline);
-        pass.set_bind_group(0, &bind, &[]);
-        pass.dispatch_workgroups(n.div_ceil(64) as u32, 1, 1);
-    }
-    enc.copy_buffer_to_buffer(&out_buf, 0, &read_buf, 0, out_size);
-    ctx.queue.submit([enc.finish()]);
-    read_buf.map_async(wgpu::MapMode::Read, .., |r| r.expect("map readback"));
-    device.poll(wgpu::PollType::wait_indefinitely()).expect("poll");
-    let data: Vec<[u32; 4]> = {
-        let view = read_buf.get_mapped_range(..).expect("mapped");
-        bytemuck::cast_slice(&view).to_vec()
-    };
-    read_buf.unmap();
-    data.chunks(out_stride).map(|c| c.to_vec()).collect()
+    run_kernel_with(name, body, records, out_stride, sps, &extra)
 }
 
 // ---------------------------------------------------------------------------

@@ -49,6 +49,27 @@ pub fn run_kernel(
     out_stride: usize,
     surface_points: &[GpuSurfacePoint],
 ) -> Vec<Vec<[u32; 4]>> {
+    run_kernel_with(name, body, records, out_stride, surface_points, &Extra::default())
+}
+
+/// More bindings of group 0 for a kernel (after the harness's 0..2): their
+/// WGSL declarations and the matching layout and bind-group entries.
+#[derive(Default)]
+pub struct Extra<'a> {
+    pub decls: &'a str,
+    pub layout: Vec<wgpu::BindGroupLayoutEntry>,
+    pub binds: Vec<wgpu::BindGroupEntry<'a>>,
+}
+
+/// [`run_kernel`] with `extra` bindings.
+pub fn run_kernel_with(
+    name: &str,
+    body: &str,
+    records: &[Rec],
+    out_stride: usize,
+    surface_points: &[GpuSurfacePoint],
+    extra: &Extra,
+) -> Vec<Vec<[u32; 4]>> {
     let ctx = ctx();
     let in_stride = records[0].len();
     assert!(records.iter().all(|r| r.len() == in_stride));
@@ -59,6 +80,7 @@ pub fn run_kernel(
 @group(0) @binding(0) var<storage, read> parity_in: array<vec4<u32>>;
 @group(0) @binding(1) var<storage, read_write> parity_out: array<vec4<u32>>;
 @group(0) @binding(2) var<storage, read> parity_sp: array<SurfacePoint>;
+{decls}
 const IN_STRIDE: u32 = {in_stride}u;
 const OUT_STRIDE: u32 = {out_stride}u;
 const N_RECORDS: u32 = {n}u;
@@ -75,7 +97,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {{
     {body}
 }}
 ",
-        lib = shaders::library()
+        lib = shaders::library(),
+        decls = extra.decls
     );
     if let Err(e) = shaders::validate(&src) {
         panic!("kernel {name} does not validate:\n{e}");
@@ -97,7 +120,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {{
     };
     let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some(name),
-        entries: &[storage(0, true), storage(1, false), storage(2, true)],
+        entries: &[storage(0, true), storage(1, false), storage(2, true)]
+            .into_iter()
+            .chain(extra.layout.iter().cloned())
+            .collect::<Vec<_>>(),
     });
     let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some(name),
@@ -157,7 +183,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {{
                 binding: 2,
                 resource: sp_buf.as_entire_binding(),
             },
-        ],
+        ]
+        .into_iter()
+        .chain(extra.binds.iter().cloned())
+        .collect::<Vec<_>>(),
     });
     let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(name) });
     {
