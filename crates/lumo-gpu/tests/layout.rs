@@ -1,34 +1,14 @@
 //! Host structs have the layout naga computes for their WGSL twins.
 
+mod common;
+
+use common::{assert_layout, wgsl_layout};
+
 use lumo_gpu::display::{self, DisplayParams};
 use lumo_gpu::shaders::{self, Module};
 use lumo_gpu::types::GpuLight;
 use lumo_gpu::GpuSurfacePoint;
 use std::mem::{offset_of, size_of};
-
-/// (offset, span) of every member of WGSL struct `name`, and its size.
-fn wgsl_layout(module: &naga::Module, name: &str) -> (Vec<(String, u32)>, u32) {
-    let mut layouter = naga::proc::Layouter::default();
-    layouter.update(module.to_ctx()).expect("layouts");
-    let (handle, ty) = module
-        .types
-        .iter()
-        .find(|(_, t)| t.name.as_deref() == Some(name))
-        .unwrap_or_else(|| panic!("no WGSL struct {name}"));
-    match &ty.inner {
-        naga::TypeInner::Struct { members, span } => {
-            assert_eq!(*span, layouter[handle].size);
-            (
-                members
-                    .iter()
-                    .map(|m| (m.name.clone().unwrap_or_default(), m.offset))
-                    .collect(),
-                *span,
-            )
-        }
-        other => panic!("{name} is not a struct: {other:?}"),
-    }
-}
 
 #[test]
 fn surface_point_layout_matches_naga() {
@@ -54,18 +34,6 @@ fn surface_point_layout_matches_naga() {
         assert_eq!(*woff as usize, *roff, "offset of {wname}");
     }
     assert_eq!(size as usize, size_of::<GpuSurfacePoint>(), "size");
-}
-
-/// Members of WGSL struct `name` in `module` have the Rust (name, offset)
-/// list, in order, and the struct the Rust size.
-fn assert_layout(module: &naga::Module, name: &str, rust: &[(&str, usize)], rust_size: usize) {
-    let (members, size) = wgsl_layout(module, name);
-    assert_eq!(members.len(), rust.len(), "{name}: member count");
-    for ((wname, woff), (rname, roff)) in members.iter().zip(rust) {
-        assert_eq!(wname, rname, "{name}: member order");
-        assert_eq!(*woff as usize, *roff, "{name}: offset of {wname}");
-    }
-    assert_eq!(size as usize, rust_size, "{name}: size");
 }
 
 #[test]

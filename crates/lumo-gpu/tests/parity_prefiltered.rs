@@ -19,6 +19,8 @@
 
 mod common;
 
+use common::assert_layout;
+
 use common::{
     compare, compare_with, ctx, dot_at, f, fv, rel, rng, run_kernel, run_kernel_with, surface_points, u, unit, v3, v4,
     Extra, Rec, N,
@@ -192,33 +194,6 @@ fn run_ibl_kernel(
 // ---------------------------------------------------------------------------
 
 /// (name, offset) of every member of WGSL struct `name`, and its size.
-fn wgsl_layout(module: &naga::Module, name: &str) -> (Vec<(String, u32)>, u32) {
-    let (_, ty) = module
-        .types
-        .iter()
-        .find(|(_, t)| t.name.as_deref() == Some(name))
-        .unwrap_or_else(|| panic!("no WGSL struct {name}"));
-    match &ty.inner {
-        naga::TypeInner::Struct { members, span } => (
-            members
-                .iter()
-                .map(|m| (m.name.clone().unwrap_or_default(), m.offset))
-                .collect(),
-            *span,
-        ),
-        other => panic!("{name} is not a struct: {other:?}"),
-    }
-}
-
-fn assert_layout(module: &naga::Module, name: &str, rust: &[(&str, usize)], rust_size: usize) {
-    let (members, size) = wgsl_layout(module, name);
-    assert_eq!(members.len(), rust.len(), "{name}: member count");
-    for ((wname, woff), (rname, roff)) in members.iter().zip(rust) {
-        assert_eq!(wname, rname, "{name}: member order");
-        assert_eq!(*woff as usize, *roff, "{name}: offset of {wname}");
-    }
-    assert_eq!(size as usize, rust_size, "{name}: size");
-}
 
 #[test]
 fn prefiltered_layouts_match_naga() {
