@@ -17,6 +17,7 @@
 //! and compare (relative error < 1e-4, hashes bit-exact).
 
 pub mod bake;
+pub mod bindings;
 pub mod context;
 pub mod display;
 pub mod environment;

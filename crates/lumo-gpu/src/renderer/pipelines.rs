@@ -4,6 +4,7 @@
 
 use super::resources::COLOR_FORMAT;
 use super::resources::DEPTH_FORMAT;
+use crate::bindings::{storage_entry, texture_2d_entry, uniform_entry};
 use crate::mesh::{SphereInstance, SphereVertex};
 use crate::prefiltered::GpuPrefiltered;
 use crate::render;
@@ -42,45 +43,6 @@ pub(super) struct Pipelines {
     pub(super) shade_equal: wgpu::RenderPipeline,
     pub(super) accumulate: wgpu::RenderPipeline,
     pub(super) counts_layout: Option<wgpu::BindGroupLayout>,
-}
-
-pub(super) fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
-}
-
-pub(super) fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::FRAGMENT,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only },
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
-}
-
-pub(super) fn texture_2d_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::FRAGMENT,
-        ty: wgpu::BindingType::Texture {
-            sample_type: wgpu::TextureSampleType::Float { filterable: false },
-            view_dimension: wgpu::TextureViewDimension::D2,
-            multisampled: false,
-        },
-        count: None,
-    }
 }
 
 impl Pipelines {
