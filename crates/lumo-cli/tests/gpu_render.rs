@@ -23,6 +23,20 @@ fn scratch(name: &str) -> PathBuf {
     d
 }
 
+/// Render `args` with `--device cpu` and `--device gpu` (EXR) and compare
+/// the GPU image against the CPU's.
+fn cpu_vs_gpu(d: &Path, args: &[&str]) -> lumo_core::metrics::ImageErrors {
+    let mut cpu = args.to_vec();
+    cpu.extend(["-o", "cpu.exr"]);
+    ok(&lumo(d, &cpu));
+    let mut gpu = args.to_vec();
+    gpu.extend(["--device", "gpu", "-o", "gpu.exr"]);
+    ok(&lumo(d, &gpu));
+    let c = lumo_io::exr::read_exr(&d.join("cpu.exr")).unwrap();
+    let g = lumo_io::exr::read_exr(&d.join("gpu.exr")).unwrap();
+    compare(&g, &c).unwrap()
+}
+
 fn ok(o: &Output) {
     assert!(
         o.status.success(),
@@ -92,15 +106,7 @@ fn gpu_reference_mode_matches_the_cpu_reference() {
         "1024",
         "-q",
     ];
-    let mut cpu = common.to_vec();
-    cpu.extend(["-o", "cpu.exr"]);
-    ok(&lumo(&d, &cpu));
-    let mut gpu = common.to_vec();
-    gpu.extend(["--device", "gpu", "-o", "gpu.exr"]);
-    ok(&lumo(&d, &gpu));
-    let c = lumo_io::exr::read_exr(&d.join("cpu.exr")).unwrap();
-    let g = lumo_io::exr::read_exr(&d.join("gpu.exr")).unwrap();
-    let e = compare(&g, &c).unwrap();
+    let e = cpu_vs_gpu(&d, &common);
     eprintln!("axes, GPU reference 1024 spp (8 frames of 64+64) vs CPU reference 1024 spp: {e:?}");
     // Two independent 1024-sample estimates (≈1 % each, as the mc test
     // above) and the same conventions: well under 3 %, bias under 0.5 %.
@@ -127,15 +133,7 @@ fn gpu_prefiltered_mode_matches_the_cpu() {
         "128",
         "-q",
     ];
-    let mut cpu = common.to_vec();
-    cpu.extend(["-o", "cpu.exr"]);
-    ok(&lumo(&d, &cpu));
-    let mut gpu = common.to_vec();
-    gpu.extend(["--device", "gpu", "-o", "gpu.exr"]);
-    ok(&lumo(&d, &gpu));
-    let c = lumo_io::exr::read_exr(&d.join("cpu.exr")).unwrap();
-    let g = lumo_io::exr::read_exr(&d.join("gpu.exr")).unwrap();
-    let e = compare(&g, &c).unwrap();
+    let e = cpu_vs_gpu(&d, &common);
     eprintln!("axes, GPU prefiltered vs CPU prefiltered (16 sub-pixel positions each): {e:?}");
     // Measured on lavapipe: 1.8 % (silhouette pixels), median 0.24 %, bias −0.03 %.
     assert!(e.relative_rmse < 0.03, "{e:?}");
