@@ -76,6 +76,11 @@ pub struct SamplingArgs {
     /// Multiple-scattering energy compensation in the prefiltered mode.
     #[arg(long)]
     pub multiscatter: bool,
+    /// Prefiltered mode: keep the map's bright sources (a sun, softboxes) in
+    /// the prefiltered cube and SH instead of shading them as extracted cap
+    /// lights (the split sum of the whole map, as other engines bake).
+    #[arg(long)]
+    pub no_extract: bool,
     /// Seed of the per-pixel sample rotations (the image is a pure function of it).
     #[arg(long, default_value_t = 0)]
     pub seed: u32,

@@ -14,6 +14,10 @@ use lumo_core::bake::samples::default_samples_for_roughness;
 use lumo_core::bake::sh::{self, Sh9};
 use lumo_core::brdf::BrdfModel;
 use lumo_core::environment::cube::CubeMap;
+use lumo_core::environment::equirect::Equirect;
+use lumo_core::environment::extract::{self, ExtractOptions};
+use lumo_core::environment::CUBE_TO_EQUIRECT_SUBSAMPLES;
+use lumo_core::estimate::caps::CapLight;
 use lumo_core::scene::EnvSource;
 use std::time::Instant;
 
@@ -58,6 +62,9 @@ pub struct Request {
     pub device: Device,
     pub adapter: Adapter,
     pub threads: Option<usize>,
+    /// Extract the map's bright sources as cap lights before prefiltering
+    /// (`--no-extract` clears it).
+    pub extract: bool,
 }
 
 impl Request {
@@ -98,6 +105,10 @@ pub struct Baked {
     pub irradiance_sh: Sh9,
     pub irradiance_cube: Option<CubeMap>,
     pub dfg: DfgLut,
+    /// The bright sources extracted from the map (empty without
+    /// extraction), and their share of its energy.
+    pub lights: Vec<CapLight>,
+    pub lights_energy_fraction: f32,
     /// (stage, seconds), in order.
     pub stages: Vec<(String, f64)>,
 }
@@ -116,16 +127,46 @@ pub fn run(req: &Request, notes: &Notes, progress: &(dyn Fn(usize) + Sync)) -> R
     // The source cube: a KTX2's level 0 as it is, or the equirect resampled
     // to at least the requested size (a source as fine as the output keeps
     // the mirror mip sharp).
-    let (src_cube, irradiance_sh) = match lumo_io::source::ktx2_path(&req.source) {
+    // Extraction works on an equirect view of the source (a KTX2's level 0
+    // resampled to 4n × 2n); the rest of the map is then resampled to the
+    // cube and projected to SH in place of the whole map, which stays in
+    // mip 0 (`whole`: the mirror sees the sources' true shapes).
+    let extract = req.extract.then(ExtractOptions::default);
+    let (src_cube, irradiance_sh, lights, lights_energy_fraction, whole) = match lumo_io::source::ktx2_path(&req.source)
+    {
         Some(path) => {
             let cube = environment::read_cube(path)?;
             stage("read".into());
             let level0 = cube.levels.into_iter().next().ok_or("empty cube")?;
-            let sh = sh::project_cube(&level0);
-            stage("SH".into());
-            let c = CubeMap::with_mips(level0);
-            stage("source mips".into());
-            (c, sh)
+            let n = level0.size;
+            let x = extract.as_ref().map(|o| {
+                let eq = Equirect::new(level0.to_equirect(4 * n, 2 * n, CUBE_TO_EQUIRECT_SUBSAMPLES));
+                extract::extract(&eq, o)
+            });
+            match x.filter(|x| !x.lights.is_empty()) {
+                Some(x) => {
+                    stage(format!("extract ({} lights)", x.lights.len()));
+                    let eq = Equirect::new(x.remainder);
+                    let sh = sh::project_equirect(&eq);
+                    stage("SH".into());
+                    let c = CubeMap::from_equirect(&eq, n);
+                    stage("equirect to cube".into());
+                    (
+                        c,
+                        sh,
+                        x.lights,
+                        x.energy_fraction,
+                        Some(CubeMap { levels: vec![level0] }),
+                    )
+                }
+                None => {
+                    let sh = sh::project_cube(&level0);
+                    stage("SH".into());
+                    let c = CubeMap::with_mips(level0);
+                    stage("source mips".into());
+                    (c, sh, Vec::new(), 0.0, None)
+                }
+            }
         }
         None => {
             let (img, bad) = environment::load_image(&req.source)?;
@@ -134,12 +175,22 @@ pub fn run(req: &Request, notes: &Notes, progress: &(dyn Fn(usize) + Sync)) -> R
             }
             stage("read".into());
             let src_size = req.size.max(lumo_core::environment::cube_size_for(img.width));
-            let eq = lumo_core::environment::equirect::Equirect::new(img);
+            let mut eq = Equirect::new(img);
+            let (mut lights, mut fraction, mut whole) = (Vec::new(), 0.0, None);
+            if let Some(x) = extract.as_ref().map(|o| extract::extract(&eq, o)) {
+                if !x.lights.is_empty() {
+                    stage(format!("extract ({} lights)", x.lights.len()));
+                    (lights, fraction) = (x.lights, x.energy_fraction);
+                    whole = Some(CubeMap::from_equirect(&eq, src_size));
+                    eq = Equirect::new(x.remainder);
+                    stage("whole map to cube".into());
+                }
+            }
             let sh = sh::project_equirect(&eq);
             stage("SH".into());
             let c = CubeMap::from_equirect(&eq, src_size);
             stage("equirect to cube".into());
-            (c, sh)
+            (c, sh, lights, fraction, whole)
         }
     };
     let cap = req.max_samples;
@@ -147,11 +198,44 @@ pub fn run(req: &Request, notes: &Notes, progress: &(dyn Fn(usize) + Sync)) -> R
         let n = default_samples_for_roughness(mapping.roughness(m, mips));
         cap.map_or(n, |c| n.min(c).max(1))
     };
-    let specular = match prefilter_gpu(req, &src_cube, mips, &mapping, &samples, progress, notes)? {
-        Some(chain) => chain,
-        None => pool
-            .install(|| lumo_cpu::bake::prefilter_cube_mapped(&src_cube, req.size, mips, &mapping, &samples, progress)),
+    // The bright-texel split in the whole map's terms (the rest's mean is lower).
+    let split = if whole.is_some() {
+        lumo_core::bake::bright::rest_split(lights_energy_fraction)
+    } else {
+        (
+            lumo_core::bake::bright::BRIGHT_OVER_MEAN,
+            lumo_core::bake::bright::BRIGHT_MAX,
+        )
     };
+    let spec = ChainSpec {
+        source: &src_cube,
+        mips,
+        mapping: &mapping,
+        split,
+        samples: &samples,
+    };
+    let mut specular = match prefilter_gpu(req, &spec, progress, notes)? {
+        Some(chain) => chain,
+        None => pool.install(|| {
+            let s = &spec;
+            lumo_cpu::bake::prefilter_cube_split(
+                s.source,
+                req.size,
+                s.mips,
+                s.mapping,
+                Some(s.split),
+                s.samples,
+                progress,
+            )
+        }),
+    };
+    if let Some(whole) = &whole {
+        // Mip 0 (roughness 0: a copy or a resampling, no taps) of the whole map.
+        let m0 = lumo_cpu::bake::prefilter_cube_mapped(whole, req.size, 1, &mapping, &samples, &|_| {});
+        if let (Some(dst), Some(src)) = (specular.levels.first_mut(), m0.levels.into_iter().next()) {
+            *dst = src;
+        }
+    }
     stage(format!("prefilter ({mips} mips)"));
     let irradiance_cube = req
         .irradiance_size
@@ -167,38 +251,52 @@ pub fn run(req: &Request, notes: &Notes, progress: &(dyn Fn(usize) + Sync)) -> R
         irradiance_sh,
         irradiance_cube,
         dfg,
+        lights,
+        lights_energy_fraction,
         stages,
     })
+}
+
+/// What the chain's prefilter takes, on either device.
+struct ChainSpec<'a> {
+    source: &'a CubeMap,
+    mips: usize,
+    mapping: &'a RoughnessMapping,
+    /// The bright-texel split, `(over_mean, max)`.
+    split: (f32, usize),
+    samples: &'a (dyn Fn(usize) -> u32 + Sync),
 }
 
 /// The chain on the GPU when `req.device` asks for it; `Ok(None)`: bake on the CPU.
 #[cfg(feature = "gpu")]
 fn prefilter_gpu(
     req: &Request,
-    source: &CubeMap,
-    mips: usize,
-    mapping: &RoughnessMapping,
-    samples: &dyn Fn(usize) -> u32,
+    spec: &ChainSpec,
     progress: &(dyn Fn(usize) + Sync),
     notes: &Notes,
 ) -> Result<Option<CubeMap>, String> {
-    use lumo_core::bake::bright::{BRIGHT_MAX, BRIGHT_OVER_MEAN};
     let Some(ctx) = device::open(req.device, req.adapter, "baking", notes)? else {
         return Ok(None);
     };
-    let split = Some((BRIGHT_OVER_MEAN, BRIGHT_MAX));
-    lumo_gpu::bake::prefilter_cube_gpu(&ctx, source, req.size, mips, mapping, split, samples, &|n| progress(n))
-        .map(Some)
-        .map_err(|e| format!("--device gpu: {e}"))
+    let s = spec;
+    lumo_gpu::bake::prefilter_cube_gpu(
+        &ctx,
+        s.source,
+        req.size,
+        s.mips,
+        s.mapping,
+        Some(s.split),
+        s.samples,
+        &|n| progress(n),
+    )
+    .map(Some)
+    .map_err(|e| format!("--device gpu: {e}"))
 }
 
 #[cfg(not(feature = "gpu"))]
 fn prefilter_gpu(
     req: &Request,
-    _source: &CubeMap,
-    _mips: usize,
-    _mapping: &RoughnessMapping,
-    _samples: &dyn Fn(usize) -> u32,
+    _spec: &ChainSpec,
     _progress: &(dyn Fn(usize) + Sync),
     notes: &Notes,
 ) -> Result<Option<CubeMap>, String> {

@@ -5,6 +5,9 @@
 //! - `NAME.sh.json` — nine SH coefficients of the radiance and of E/π;
 //! - `NAME.dfg.exr` — the split sum's DFG table (scale, bias, Disney diffuse);
 //! - `NAME.irradiance.ktx2` — E/π by cosine convolution (optional);
+//! - `NAME.lights.json`, `NAME.lights.gltf` — the bright sources (a sun,
+//!   softboxes) extracted from the map as cap lights, which the cube and
+//!   the SH no longer hold (lumo_io::lights_json; empty with `--no-extract`);
 //! - `NAME.mM.fF.exr` — every face of every mip, for inspection (optional).
 //!
 //! Every file is written atomically by lumo-io (temporary name + rename),
@@ -32,6 +35,9 @@ pub struct BundlePaths {
     pub sh: PathBuf,
     pub dfg: PathBuf,
     pub irradiance: PathBuf,
+    /// The extracted bright sources: lumo's JSON, and glTF KHR_lights_punctual.
+    pub lights: PathBuf,
+    pub lights_gltf: PathBuf,
 }
 
 impl BundlePaths {
@@ -41,6 +47,8 @@ impl BundlePaths {
             sh: sibling(specular, ".sh.json"),
             dfg: sibling(specular, ".dfg.exr"),
             irradiance: sibling(specular, ".irradiance.ktx2"),
+            lights: sibling(specular, ".lights.json"),
+            lights_gltf: sibling(specular, ".lights.gltf"),
         }
     }
 
@@ -60,6 +68,11 @@ pub struct IblBundle<'a> {
     pub format: Ktx2Format,
     /// Also every face of every mip as an EXR.
     pub faces: bool,
+    /// The bright sources extracted from the map (not in `specular` nor
+    /// `irradiance_sh`), and their share of its energy. Written even when
+    /// empty, so that a re-bake with `--no-extract` leaves no stale lights.
+    pub lights: &'a [lumo_core::estimate::caps::CapLight],
+    pub lights_energy_fraction: f32,
 }
 
 impl IblBundle<'_> {
@@ -90,6 +103,13 @@ impl IblBundle<'_> {
         )
         .ok_or("DFG table size mismatch")?;
         lumo_io::exr::write_exr(&paths.dfg, &lut_img).map_err(|e| e.to_string())?;
+        lumo_io::lights_json::write_lights(
+            &paths.lights,
+            &paths.lights_gltf,
+            self.lights,
+            self.lights_energy_fraction,
+        )
+        .map_err(|e| e.to_string())?;
         if self.faces {
             for (m, level) in self.specular.levels.iter().enumerate() {
                 for (f, face) in level.faces.iter().enumerate() {

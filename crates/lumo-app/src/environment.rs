@@ -14,6 +14,7 @@ use lumo_core::bake::sh::{self, Sh9};
 use lumo_core::environment::builtin::builtin_image;
 use lumo_core::environment::cube::CubeMap;
 use lumo_core::environment::Environment;
+use lumo_core::estimate::caps::CapLight;
 use lumo_core::image::Image;
 use lumo_core::scene::{EnvSource, EnvironmentSpec};
 use lumo_io::source;
@@ -36,13 +37,26 @@ pub fn bad_texels_message(source: &EnvSource, bad: usize) -> String {
     format!("{name}: {bad} texel(s) with NaN, Inf or negative values set to 0")
 }
 
-/// A KTX2 cube map's texels (every level).
+/// A KTX2 cube map's texels (every level). Level 0 of a lumo bake is the
+/// whole map even when its extraction took the bright sources out of the
+/// other mips (see [`read_lights`]).
 pub fn read_cube(path: &Path) -> Result<CubeMap, String> {
     let (cube, _) = lumo_io::ktx2::read_ktx2_cube(path).map_err(|e| e.to_string())?;
     if cube.levels.is_empty() {
         return Err(format!("{}: the cube map has no levels", path.display()));
     }
     Ok(cube)
+}
+
+/// The extracted lights of the bundle whose cube is `path`: its
+/// `NAME.lights.json` when that exists (none otherwise). The chain's mips
+/// ≥ 1 and its SH lack them; its mip 0 holds them.
+pub fn read_lights(path: &Path) -> Result<Vec<CapLight>, String> {
+    let p = BundlePaths::of(path).lights;
+    if !p.exists() {
+        return Ok(Vec::new());
+    }
+    lumo_io::lights_json::read_lights_json(&p).map_err(|e| e.to_string())
 }
 
 /// The equirect image a source names (a KTX2 cube's level 0 resampled to
@@ -115,7 +129,8 @@ pub fn load(spec: &EnvironmentSpec) -> Result<Loaded, String> {
 }
 
 /// The environment of a cube read from a KTX2: its level 0 (the mirror mip
-/// of a prefiltered chain is the environment itself).
+/// of a prefiltered chain is the environment itself, lumo's extracting
+/// bakes included).
 pub fn from_cube(mut cube: CubeMap, spec: &EnvironmentSpec) -> Environment {
     cube.levels.truncate(1);
     let level0 = cube.levels.swap_remove(0);
@@ -133,6 +148,9 @@ pub struct Baked {
     /// Where the SH came from: the sibling `NAME.sh.json`, or `None` when
     /// it was projected from the chain's level 0.
     pub sh_file: Option<PathBuf>,
+    /// The bright sources the bake extracted (`NAME.lights.json`; none for
+    /// other tools' chains or `--no-extract`): the chain and SH lack them.
+    pub lights: Vec<CapLight>,
 }
 
 impl Baked {
@@ -154,7 +172,10 @@ impl Baked {
                 Some(p) => format!("from {}", p.display()),
                 None => "projected from its level 0".to_string(),
             }
-        )
+        ) + &match self.lights.len() {
+            0 => String::new(),
+            n => format!(", {n} extracted light(s)"),
+        }
     }
 }
 
@@ -174,11 +195,18 @@ pub fn load_baked(path: &Path) -> Result<Baked, String> {
         .iter()
         .any(|(k, _)| k == lumo_io::ktx2::KEY_MIP_ROUGHNESS || k == lumo_io::ktx2::KEY_ROUGHNESS_MAPPING);
     let sh_path = BundlePaths::of(path).sh;
+    let lights = read_lights(path)?;
     let (irradiance, sh_file) = if sh_path.exists() {
         let sh = lumo_io::sh_json::read_sh_json(&sh_path).map_err(|e| e.to_string())?;
         (sh, Some(sh_path))
     } else {
-        (sh::project_cube(&cube.levels[0]), None)
+        // Level 0 is the whole map: take the extracted lights' exact
+        // projections out, as the bake's SH of the rest did.
+        let whole = sh::project_cube(&cube.levels[0]);
+        let rest = lights.iter().fold(whole, |s, c| {
+            s.add(&Sh9::cap(c.direction, c.one_minus_cos, c.radiance), -1.0)
+        });
+        (rest, None)
     };
     Ok(Baked {
         cube,
@@ -186,6 +214,7 @@ pub fn load_baked(path: &Path) -> Result<Baked, String> {
         mapping_from_metadata,
         irradiance,
         sh_file,
+        lights,
     })
 }
 

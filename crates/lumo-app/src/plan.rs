@@ -163,12 +163,14 @@ pub fn frames(s: &RenderSettings, frames: Option<u32>) -> Frames {
                 subpixel_plan: false,
             }
         }
+        // One frame per sub-pixel position; unset, on the CPU's plan (the
+        // extracted caps' sample k rides on position k, as lumo-cpu's).
         Mode::Prefiltered => Frames {
             mc: s.mc,
             env_samples: 0,
             brdf_samples: 0,
             frames: if given { frames } else { s.subpixel_samples.max(1) },
-            subpixel_plan: false,
+            subpixel_plan: unset,
         },
         Mode::Mc => Frames {
             mc: s.mc,

@@ -18,6 +18,7 @@ use crate::device::{self, Adapter, Device};
 use crate::environment;
 use crate::notes::Notes;
 use crate::plan;
+use lumo_core::environment::extract::ExtractOptions;
 use lumo_core::environment::Environment;
 use lumo_core::estimate::prefiltered::PrefilteredIbl;
 use lumo_core::estimate::Mode;
@@ -34,6 +35,9 @@ pub struct Request {
     pub settings: RenderSettings,
     /// Multiple-scattering energy compensation in the prefiltered mode.
     pub multiscatter: bool,
+    /// Prefiltered mode: extract the map's bright sources as cap lights
+    /// (`--no-extract` clears it; a baked bundle brings its own lights).
+    pub extract: bool,
     pub device: Device,
     pub adapter: Adapter,
     /// GPU: `--frames` (`None`: the mode's default plan, the CPU's).
@@ -124,10 +128,12 @@ pub fn run(
                 notes.note(b.describe(&path));
                 let (rot, k) = (scene.environment.rotation_deg, scene.environment.intensity);
                 pool.install(|| lumo_cpu::bake::ibl_from_baked(scene, b.cube, b.mapping, b.irradiance, rot, k))
+                    .with_lights(&b.lights)
             }
             None => {
                 let t = Instant::now();
-                let ibl = pool.install(|| lumo_cpu::bake::bake_ibl(scene, &env, &|_| {}));
+                let extract = req.extract.then(ExtractOptions::default);
+                let ibl = pool.install(|| lumo_cpu::bake::bake_ibl_with(scene, &env, extract.as_ref(), &|_| {}));
                 notes.note(format!(
                     "baked the prefiltered IBL in {:.2} s",
                     t.elapsed().as_secs_f64()

@@ -53,6 +53,11 @@ pub struct BakeArgs {
     /// Face size of the irradiance cube.
     #[arg(long, default_value_t = 32)]
     pub irradiance_size: usize,
+    /// Keep the map's bright sources (a sun, softboxes) in the chain and SH
+    /// instead of extracting them as cap lights into NAME.lights.json and
+    /// NAME.lights.gltf (KHR_lights_punctual).
+    #[arg(long)]
+    pub no_extract: bool,
     #[command(flatten)]
     pub device: DeviceArgs,
     /// Print the wall time of every stage (read, resample, SH, each mip, LUT, write).
@@ -92,6 +97,7 @@ pub fn run(args: BakeArgs) -> Result<(), String> {
         device: args.device.device,
         adapter: args.device.adapter.adapter,
         threads: args.threads,
+        extract: !args.no_extract,
     };
     let mips = req.validate()?;
     let notes = Notes::stderr(args.quiet);
@@ -116,6 +122,8 @@ pub fn run(args: BakeArgs) -> Result<(), String> {
         irradiance_cube: baked.irradiance_cube.as_ref(),
         format: args.format,
         faces: args.faces,
+        lights: &baked.lights,
+        lights_energy_fraction: baked.lights_energy_fraction,
     };
     let t_write = Instant::now();
     bundle.write(&paths)?;
@@ -145,5 +153,14 @@ pub fn run(args: BakeArgs) -> Result<(), String> {
             .collect::<Vec<_>>()
             .join("/")
     ));
+    if !baked.lights.is_empty() {
+        notes.note(format!(
+            "extracted {} bright source(s) holding {:.0} % of the map's energy into {} and {} (the chain and SH hold the rest; --no-extract keeps them in)",
+            baked.lights.len(),
+            100.0 * baked.lights_energy_fraction,
+            paths.lights.display(),
+            paths.lights_gltf.display()
+        ));
+    }
     Ok(())
 }

@@ -67,11 +67,21 @@ pub fn run(args: BakeCheckArgs) -> Result<(), String> {
         return Err("--texels and --brute-samples must be at least 1".into());
     }
     let pool = lumo_app::pool::build(args.threads)?;
-    let errors = pool.install(|| check_chain(&chain, &mapping, args.texels, args.brute_samples));
+    // A lumo bake's extracted lights (mips 1.. lack them, mip 0 has them).
+    let lights = if is_ktx2 {
+        lumo_app::environment::read_lights(&args.chain)?
+    } else {
+        Vec::new()
+    };
+    let errors = pool.install(|| check_chain(&chain, &mapping, &lights, args.texels, args.brute_samples));
     outln!(
-        "{}: {}², {m} mips; truth from its mip 0; seam ratio at mip 0 {:.2} (about 1: faces fit)",
+        "{}: {}², {m} mips; truth from its mip 0{}; seam ratio at mip 0 {:.2} (about 1: faces fit)",
         args.chain.display(),
         chain.size(),
+        match lights.len() {
+            0 => String::new(),
+            n => format!(" ({n} extracted light(s) added to mips 1..)"),
+        },
         seam_ratio(&chain)
     );
     outln!("| mip | size | roughness | texels | truth | rel. RMSE | vs other truth | truths' gap | max / truth max |");

@@ -64,6 +64,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         scene,
         settings,
         multiscatter: args.sampling.multiscatter,
+        extract: !args.sampling.no_extract,
         device: args.device.device,
         adapter: args.device.adapter.adapter,
         frames: args.frames,

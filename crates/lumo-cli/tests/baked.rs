@@ -73,10 +73,17 @@ fn read(dir: &Path, name: &str) -> Image {
 }
 
 fn bake(dir: &Path) {
+    bake_with(dir, &[]);
+}
+
+/// [`bake`] with more flags (`--no-extract`: the whole map in every mip, as
+/// other tools bake).
+fn bake_with(dir: &Path, extra: &[&str]) {
     write_input(dir);
     // cube_size_for(64) = 16: the in-memory bake prefilters a 16² cube with
     // the default samples; `--size 16` makes the file's chain the same one.
-    ok(&lumo(dir, &["bake", "input.hdr", "-o", "b.ktx2", "--size", "16", "-q"]));
+    let args = ["bake", "input.hdr", "-o", "b.ktx2", "--size", "16", "-q"];
+    ok(&lumo(dir, &[&args[..], extra].concat()));
 }
 
 #[test]
@@ -187,7 +194,8 @@ fn other_modes_use_level_0_as_the_environment() {
 #[test]
 fn a_file_without_lumo_metadata_maps_roughness_linearly() {
     let d = scratch("foreign");
-    bake(&d);
+    // Another tool's chain holds the whole map in every mip.
+    bake_with(&d, &["--no-extract"]);
     // Re-encode the chain without lumo's keys (only KTXwriter), as another
     // tool's file would be, and without the SH beside it.
     let (cube, _) = lumo_io::ktx2::read_ktx2_cube(&d.join("b.ktx2")).unwrap();
@@ -307,9 +315,21 @@ fn bake_check_reads_ktx2_and_cmgen_faces_alike() {
         .find_map(|l| l.split("worst ").nth(1))
         .and_then(|w| w.trim_end_matches(" %").trim().parse().ok())
         .unwrap_or(f64::NAN);
-    // A smooth 64×32 map with a 2-texel sun: the bright texels are exact,
-    // the taps see a smooth rest; the truths agree to a few percent at 16².
+    // A smooth 64×32 map with a 2-texel sun: the sun is extracted (its
+    // filtered share added back to mips 1.., `b.lights.json`), the taps
+    // see a smooth rest; the truths agree to a few percent at 16².
+    assert!(table.contains("1 extracted light(s) added"), "{table}");
     assert!(worst < 10.0, "{table}");
+    // A face folder has no lights file: compare the readers on a chain
+    // that holds the whole map in every mip (the bright texels exact).
+    let d = scratch("check-whole");
+    bake_with(&d, &["--no-extract"]);
+    let o = lumo(
+        &d,
+        &["bake-check", "b.ktx2", "--texels", "64", "--brute-samples", "4096"],
+    );
+    let table = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(o.status.success() && !table.contains("extracted"), "{table}");
     // The same chain as cmgen's face images: m{M}_{px,nx,py,ny,pz,nz}.exr.
     let (cube, _) = lumo_io::ktx2::read_ktx2_cube(&d.join("b.ktx2")).unwrap();
     let faces = d.join("faces");
@@ -365,6 +385,9 @@ fn irradiance_cube_is_the_cosine_convolution() {
             "--irradiance-cube",
             "--irradiance-size",
             "8",
+            // The convolution of the whole map (an extracting bake
+            // convolves the rest, as its SH).
+            "--no-extract",
             "-q",
         ],
     ));
@@ -407,4 +430,58 @@ fn irradiance_cube_is_the_cosine_convolution() {
         ],
     );
     assert_fails(&o, &["--irradiance-size 0"], &d);
+}
+
+#[test]
+fn an_extracting_bake_writes_its_lights_and_keeps_the_energy() {
+    let d = scratch("lights");
+    bake(&d);
+    // The 2-texel sun of the input: one light, in JSON and in glTF.
+    let lights = lumo_io::lights_json::read_lights_json(&d.join("b.lights.json")).unwrap();
+    assert_eq!(lights.len(), 1, "{lights:?}");
+    let sun = lights[0];
+    // Texels (40, 9) and (41, 9) of 64 × 32: u = 41/64, v = 9.5/32.
+    let want = lumo_core::environment::equirect::uv_to_dir(lumo_core::glam::Vec2::new(41.0 / 64.0, 9.5 / 32.0));
+    assert!(sun.direction.dot(want) > 0.999, "{} vs {want}", sun.direction);
+    let gltf: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("b.lights.gltf")).unwrap()).unwrap();
+    assert_eq!(
+        gltf["extensions"]["KHR_lights_punctual"]["lights"][0]["type"],
+        "directional"
+    );
+    // The SH holds the rest: with the sun's exact projection added back it
+    // is the whole map's SH, as a --no-extract bake writes it.
+    let rest = lumo_io::sh_json::read_sh_json(&d.join("b.sh.json")).unwrap();
+    let plain = scratch("lights-plain");
+    bake_with(&plain, &["--no-extract"]);
+    let whole = lumo_io::sh_json::read_sh_json(&plain.join("b.sh.json")).unwrap();
+    let back = rest.add(
+        &lumo_core::bake::sh::Sh9::cap(sun.direction, sun.one_minus_cos, sun.radiance),
+        1.0,
+    );
+    for i in 0..9 {
+        let e = (back.coeffs[i] - whole.coeffs[i]).abs().max_element();
+        assert!(
+            e < 2e-3 * whole.coeffs[0].max_element(),
+            "{i}: {} vs {}",
+            back.coeffs[i],
+            whole.coeffs[i]
+        );
+    }
+    // Mip 0 is the whole map in both bakes; mip 1 lacks the sun with extraction.
+    let (a, _) = lumo_io::ktx2::read_ktx2_cube(&d.join("b.ktx2")).unwrap();
+    let (b, _) = lumo_io::ktx2::read_ktx2_cube(&plain.join("b.ktx2")).unwrap();
+    assert_eq!(a.levels[0].faces, b.levels[0].faces);
+    let peak = |c: &lumo_core::environment::cube::CubeMap| {
+        c.levels[1]
+            .faces
+            .iter()
+            .flatten()
+            .map(|p| p.max_element())
+            .fold(0.0f32, f32::max)
+    };
+    assert!(peak(&a) * 3.0 < peak(&b), "{} vs {}", peak(&a), peak(&b));
+    // --no-extract writes an empty list (no stale lights from an earlier bake).
+    let empty = lumo_io::lights_json::read_lights_json(&plain.join("b.lights.json")).unwrap();
+    assert!(empty.is_empty());
 }

@@ -52,6 +52,21 @@
 //! (`--frames`, the real-time estimator) moved by the equirect lookups of
 //! the sun.
 //!
+//! Re-recorded a third time, on purpose: issue 12's bright-source
+//! extraction. The `prefiltered` renders and the bake changed, nothing else
+//! (mc, reference, progressive, furnace bit-identical): the built-in sky's
+//! sun is now a cap light shaded per sub-pixel sample with the full BRDF,
+//! the SH and the chain's mips ≥ 1 hold the rest of the map (mip 0 the
+//! whole map), the bake writes `sky.lights.json` and `sky.lights.gltf`
+//! beside the bundle, and the specular chain is read in the lobe's
+//! dominant direction. The measured effect is docs/accuracy.md's table
+//! (one sphere per material under the eight CC0 maps against the
+//! reference). The GPU's prefiltered frames now follow the CPU's plan too
+//! (frame k = sub-pixel sample k and its cap sample; they used a new seed
+//! per frame, which the split sum alone never read): the same command on
+//! both devices, 128 × 64 `spheres`, relative RMSE 0.063 % (sky), 0.025 %
+//! (studio.exr), 0.56 % (sunrise.exr).
+//!
 //! `LUMO_UPDATE_GOLDEN=1 cargo test -p lumo-cli --test golden` records them
 //! anew (tests/results/golden/): do so only for a change whose effect on
 //! the images is intended, and say why in the commit.
@@ -217,7 +232,14 @@ const CPU_CASES: &[Case] = &[
             "--format",
             "rgb9e5",
         ],
-        outputs: &["sky.ktx2", "sky.sh.json", "sky.dfg.exr", "sky.irradiance.ktx2"],
+        outputs: &[
+            "sky.ktx2",
+            "sky.sh.json",
+            "sky.dfg.exr",
+            "sky.irradiance.ktx2",
+            "sky.lights.json",
+            "sky.lights.gltf",
+        ],
     },
     Case {
         name: "render-from-bake",

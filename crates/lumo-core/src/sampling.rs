@@ -144,16 +144,25 @@ pub mod dim {
     pub const LOBE: u32 = 5;
     /// Thin lens: the points on the aperture disc.
     pub const LENS: u32 = 6;
+    /// prefiltered: the extracted caps' own samples (`estimate::caps`).
+    pub const CAP_DIR: u32 = 7;
+    /// prefiltered: the caps' BRDF-strategy directions.
+    pub const CAP_BRDF: u32 = 8;
+    /// prefiltered: the caps' BRDF-strategy lobe choice (one offset in x).
+    pub const CAP_LOBE: u32 = 9;
 
     /// Every id with its name, in order: what a shader generator writes out
     /// (e.g. `const SAMPLING_DIM_DIFFUSE: u32 = 1u;`).
-    pub const ALL: [(&str, u32); 6] = [
+    pub const ALL: [(&str, u32); 9] = [
         ("DIFFUSE", DIFFUSE),
         ("SPECULAR", SPECULAR),
         ("ENV_DIR", ENV_DIR),
         ("BRDF_DIR", BRDF_DIR),
         ("LOBE", LOBE),
         ("LENS", LENS),
+        ("CAP_DIR", CAP_DIR),
+        ("CAP_BRDF", CAP_BRDF),
+        ("CAP_LOBE", CAP_LOBE),
     ];
 }
 

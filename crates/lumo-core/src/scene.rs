@@ -281,6 +281,55 @@ impl Scene {
         }
     }
 
+    /// One unit sphere of `material` at the origin, seen from 4 units away
+    /// on +Z with a 35° field of view (it fills most of the frame), in a
+    /// `size`² image, Cook-Torrance, under the default environment: the
+    /// single-sphere scene of the accuracy measurements (docs/accuracy.md).
+    pub fn single_sphere(material: Material, size: usize) -> Scene {
+        Scene {
+            camera: Camera {
+                position: Vec3::new(0.0, 0.0, 4.0),
+                target: Vec3::ZERO,
+                up: Vec3::Y,
+                vfov_deg: 35.0,
+            },
+            width: size,
+            height: size,
+            environment: EnvironmentSpec::default(),
+            spheres: vec![Sphere {
+                center: Vec3::ZERO,
+                radius: 1.0,
+                material: 0,
+            }],
+            materials: vec![("m".into(), material)],
+            brdf: BrdfModel::CookTorrance,
+            lights: Vec::new(),
+            sensor: None,
+            lens: None,
+            meshes: Vec::new(),
+        }
+    }
+
+    /// The pixels `(x, y)` whose centre ray hits an object at
+    /// `n·v > min_cos`: the interior of the objects, away from the
+    /// silhouette where a pixel mixes surface and background (the
+    /// accuracy measurements compare there).
+    pub fn pixels_facing(&self, min_cos: f32) -> Vec<(usize, usize)> {
+        let rays = self.camera.rays(self.width, self.height);
+        let mut out = Vec::new();
+        for y in 0..self.height {
+            for x in 0..self.width {
+                let d = rays.direction(x as f32 + 0.5, y as f32 + 0.5);
+                if let Some(h) = self.intersect(self.camera.position, d) {
+                    if h.normal.dot(-d) > min_cos {
+                        out.push((x, y));
+                    }
+                }
+            }
+        }
+        out
+    }
+
     /// The lecture's test scene: rows = red/green/blue plastic, iron, copper,
     /// gold, aluminium, silver (top to bottom); columns = roughness 0.0 …
     /// 0.5 (left to right); the environment as background.

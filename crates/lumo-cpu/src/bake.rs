@@ -6,6 +6,8 @@ use lumo_core::bake::irradiance;
 use lumo_core::bake::prefilter::{lobe_normalization, PrefilterKernel};
 use lumo_core::bake::roughness::RoughnessMapping;
 use lumo_core::environment::cube::{texel_dir, CubeLevel, CubeMap};
+use lumo_core::environment::equirect::Equirect;
+use lumo_core::environment::extract::ExtractOptions;
 use lumo_core::glam::Vec3;
 use rayon::prelude::*;
 
@@ -140,18 +142,62 @@ pub fn irradiance_cube(source: &CubeMap, size: usize) -> CubeMap {
 }
 
 /// Everything the `prefiltered` mode needs for `scene` under `env`: the
-/// GGX-prefiltered cube at the environment cube's size with its full mip
-/// chain and the default per-mip sample counts, SH9 irradiance of the
-/// full-resolution equirect, and the scene's DFG tables ([`dfg_tables`]).
+/// map's bright sources extracted as cap lights (lumo-core's
+/// `environment::extract` with its default options), the GGX-prefiltered
+/// cube of the rest at the environment cube's size with its full mip chain
+/// and the default per-mip sample counts (mip 0 the whole map), SH9
+/// irradiance of the rest (the full-resolution equirect), and the scene's
+/// DFG tables ([`dfg_tables`]).
 pub fn bake_ibl(
     scene: &lumo_core::scene::Scene,
     env: &lumo_core::environment::Environment,
     progress: &(dyn Fn(usize) + Sync),
 ) -> lumo_core::estimate::prefiltered::PrefilteredIbl {
+    bake_ibl_with(scene, env, Some(&ExtractOptions::default()), progress)
+}
+
+/// [`bake_ibl`] with the extraction's options, or `None` for none: the
+/// whole map prefiltered and projected (`--no-extract`).
+pub fn bake_ibl_with(
+    scene: &lumo_core::scene::Scene,
+    env: &lumo_core::environment::Environment,
+    extract: Option<&ExtractOptions>,
+    progress: &(dyn Fn(usize) + Sync),
+) -> lumo_core::estimate::prefiltered::PrefilteredIbl {
     use lumo_core::bake::{samples::default_samples, sh};
     let m = env.cube.mip_count();
-    let specular = prefilter_cube(&env.cube, env.cube.size(), m, &|mip| default_samples(mip, m), progress);
-    let irradiance = sh::project_equirect(&env.equirect);
+    let split = extract
+        .map(|o| lumo_core::environment::extract::extract(&env.equirect, o))
+        .filter(|x| !x.lights.is_empty());
+    let (specular, irradiance, lights) = match split {
+        Some(x) => {
+            // The rest of the map, resampled to the environment's cube
+            // size as the environment's own cube was.
+            let eq = Equirect::new(x.remainder);
+            let cube = CubeMap::from_equirect(&eq, env.cube.size());
+            let split = Some(bright::rest_split(x.energy_fraction));
+            let samples = |mip: usize| default_samples(mip, m);
+            let mut specular = prefilter_cube_split(
+                &cube,
+                cube.size(),
+                m,
+                &RoughnessMapping::Linear,
+                split,
+                &samples,
+                progress,
+            );
+            // Mip 0, the mirror, holds the whole map: a near-mirror lobe
+            // sees the sources' true shapes there, and the caps add only
+            // what the lod leaves out (`PrefilteredIbl::lobe_weights`).
+            specular.levels[0] = CubeLevel::new(env.cube.size(), env.cube.levels[0].faces.clone());
+            (specular, sh::project_equirect(&eq), x.lights)
+        }
+        None => (
+            prefilter_cube(&env.cube, env.cube.size(), m, &|mip| default_samples(mip, m), progress),
+            sh::project_equirect(&env.equirect),
+            Vec::new(),
+        ),
+    };
     lumo_core::estimate::prefiltered::PrefilteredIbl::new(
         specular,
         irradiance,
@@ -159,6 +205,7 @@ pub fn bake_ibl(
         env.rotation_deg(),
         env.intensity,
     )
+    .with_lights(&lights)
 }
 
 /// Size of the DFG tables of the `prefiltered` mode (the size it has used

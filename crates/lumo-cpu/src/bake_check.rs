@@ -68,8 +68,18 @@ pub struct MipError {
 
 /// Errors of mips 1.. of `chain` (mapping `mapping`) against the truths
 /// built from its mip 0: at most about `texels` texels a mip, the brute
-/// force with `brute_samples` taps.
-pub fn check_chain(chain: &CubeMap, mapping: &RoughnessMapping, texels: usize, brute_samples: u32) -> Vec<MipError> {
+/// force with `brute_samples` taps. `lights`: the bright sources a lumo
+/// bake extracted from mips 1.. (its `NAME.lights.json`; mip 0 holds them):
+/// their filtered share (16² points per cap, `BrightTexels::from_caps`) is
+/// added to each mip before it meets the truths of the whole mip 0.
+pub fn check_chain(
+    chain: &CubeMap,
+    mapping: &RoughnessMapping,
+    lights: &[lumo_core::estimate::caps::CapLight],
+    texels: usize,
+    brute_samples: u32,
+) -> Vec<MipError> {
+    let caps = lumo_core::bake::bright::BrightTexels::from_caps(lights, 16);
     let source = CubeMap {
         levels: vec![chain.levels[0].clone()],
     };
@@ -85,7 +95,16 @@ pub fn check_chain(chain: &CubeMap, mapping: &RoughnessMapping, texels: usize, b
         let stride = total.div_ceil(texels.max(1)).max(1);
         let idx: Vec<usize> = (0..total).step_by(stride).collect();
         let dir = |i: usize| texel_dir(i / (n * n), i % n, (i / n) % n, n);
-        let ours: Vec<Vec3> = idx.iter().map(|&i| level.faces[i / (n * n)][i % (n * n)]).collect();
+        let alpha = r * r;
+        let inv_w = if caps.is_empty() || r == 0.0 {
+            0.0
+        } else {
+            1.0 / lumo_core::bake::prefilter::lobe_normalization(alpha)
+        };
+        let ours: Vec<Vec3> = idx
+            .iter()
+            .map(|&i| level.faces[i / (n * n)][i % (n * n)] + caps.integrate(dir(i), alpha) * inv_w)
+            .collect();
         let bf: Vec<Vec3> = idx
             .par_iter()
             .map(|&i| prefilter_brute_force(&source, dir(i), r, brute_samples))
@@ -173,7 +192,7 @@ mod tests {
         // other (measured ≤ 0.05 %: 4096 taps and the midpoint rule both
         // converge on a smooth map).
         let chain = prefilter_cube(&smooth_source(), 16, 5, &|_| 256, &|_| {});
-        let errors = check_chain(&chain, &RoughnessMapping::Linear, 200, 4096);
+        let errors = check_chain(&chain, &RoughnessMapping::Linear, &[], 200, 4096);
         assert_eq!(errors.iter().map(|e| e.mip).collect::<Vec<_>>(), [1, 2, 3, 4]);
         for e in &errors {
             assert!(e.error < 0.03 && e.truth_gap < 0.005, "{e:?}");
@@ -196,7 +215,7 @@ mod tests {
             l.size,
             l.faces.clone().map(|f| f.into_iter().map(|c| c * 1.5).collect()),
         );
-        let bad = check_chain(&wrong, &RoughnessMapping::Linear, 200, 4096);
+        let bad = check_chain(&wrong, &RoughnessMapping::Linear, &[], 200, 4096);
         assert!(
             (bad[1].error - 0.5).abs() < 0.02 && (bad[1].max_ratio - 1.5).abs() < 0.02,
             "{:?}",

@@ -20,6 +20,7 @@ use crate::trace::Tracer;
 use crate::{cull, dim, subpixel, wrap01, RenderSettings};
 use lumo_core::camera::CameraRays;
 use lumo_core::environment::Environment;
+use lumo_core::estimate::caps::CapSample;
 use lumo_core::estimate::prefiltered::{self, PrefilteredIbl};
 use lumo_core::estimate::{coat_mirror, mc, punctual, Mode};
 use lumo_core::glam::{Vec2, Vec3};
@@ -146,8 +147,11 @@ pub fn render_pixel(ctx: &PixelContext, candidates: &[usize], x: usize, y: usize
                     Primary::Background(bg) => acc += bg,
                     Primary::Surface(s, _) => {
                         // Occlusion and emission as in mc (a sphere's 1 and 0: exact).
+                        // The extracted lights' samples ride on the
+                        // sub-pixel samples (estimate::caps).
                         if let Some(ibl) = ctx.ibl {
-                            acc += prefiltered::shade(ibl, &s.sp, &s.sf) * s.occlusion;
+                            let cs = CapSample::at_pixel(seed, xu, yu, k);
+                            acc += prefiltered::shade_sample(ibl, &s.sp, &s.sf, cs) * s.occlusion;
                         }
                         acc += punctual(&scene.lights, &s.sp, &s.sf, s.position);
                         acc += s.emission;

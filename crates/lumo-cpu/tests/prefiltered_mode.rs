@@ -1,58 +1,19 @@
 //! The `prefiltered` mode (split sum from baked data) against the truths it
 //! approximates: white furnaces and the reference estimator.
 
-use lumo_core::brdf::BrdfModel;
-use lumo_core::camera::Camera;
 use lumo_core::environment::builtin::builtin_image;
 use lumo_core::environment::Environment;
 use lumo_core::estimate::Mode;
 use lumo_core::glam::Vec3;
 use lumo_core::material::{Material, Preset};
-use lumo_core::scene::{EnvironmentSpec, Scene, Sphere};
+use lumo_core::scene::Scene;
 use lumo_cpu::{bake::bake_ibl, render, render_with, RenderSettings};
 
 fn one_sphere(material: Material, w: usize) -> Scene {
-    Scene {
-        camera: Camera {
-            position: Vec3::new(0.0, 0.0, 4.0),
-            target: Vec3::ZERO,
-            up: Vec3::Y,
-            vfov_deg: 35.0,
-        },
-        width: w,
-        height: w,
-        environment: EnvironmentSpec::default(),
-        spheres: vec![Sphere {
-            center: Vec3::ZERO,
-            radius: 1.0,
-            material: 0,
-        }],
-        materials: vec![("m".into(), material)],
-        brdf: BrdfModel::CookTorrance,
-        lights: Vec::new(),
-        sensor: None,
-        lens: None,
-        meshes: Vec::new(),
-    }
+    Scene::single_sphere(material, w)
 }
 
 /// Pixels well inside the sphere's disc (away from the silhouette).
-fn interior(scene: &Scene) -> Vec<(usize, usize)> {
-    let rays = scene.camera.rays(scene.width, scene.height);
-    let mut out = Vec::new();
-    for y in 0..scene.height {
-        for x in 0..scene.width {
-            let d = rays.direction(x as f32 + 0.5, y as f32 + 0.5);
-            if let Some(h) = scene.intersect(scene.camera.position, d) {
-                if h.normal.dot(-d) > 0.35 {
-                    out.push((x, y));
-                }
-            }
-        }
-    }
-    out
-}
-
 #[test]
 fn white_furnace_in_prefiltered_mode() {
     let env = Environment::from_equirect(builtin_image("white").unwrap(), 0.0, 1.0);
@@ -71,7 +32,7 @@ fn white_furnace_in_prefiltered_mode() {
         32,
     );
     let img = render(&lambert, &env, &settings, &|_| {});
-    for (x, y) in interior(&lambert) {
+    for (x, y) in lambert.pixels_facing(0.35) {
         assert!(
             (img.get(x, y) - Vec3::ONE).abs().max_element() < 2e-3,
             "lambert {}",
@@ -93,7 +54,7 @@ fn white_furnace_in_prefiltered_mode() {
     let mut ibl = bake_ibl(&metal, &env, &|_| {});
     ibl.multiscatter = true;
     let img = render_with(&metal, &env, Some(&ibl), &settings, &|_| {});
-    for (x, y) in interior(&metal) {
+    for (x, y) in metal.pixels_facing(0.35) {
         assert!(
             (img.get(x, y) - Vec3::ONE).abs().max_element() < 0.01,
             "metal {}",
@@ -144,7 +105,7 @@ fn prefiltered_approximates_the_reference_on_a_smooth_map() {
             },
             &|_| {},
         );
-        let px = interior(&scene);
+        let px = scene.pixels_facing(0.35);
         let mean_rel = px
             .iter()
             .map(|&(x, y)| {

@@ -198,6 +198,13 @@ fn material_eval_specular_lobe(sp: SurfacePoint, n_dot_v: f32, n_dot_l: f32, h: 
 // The non-delta BRDF f(v, l) (local frame), coat attenuation (with the coat's
 // n_c·v), white layer and a rough coat's lobe included.
 fn material_eval(sp: SurfacePoint, v: vec3<f32>, l: vec3<f32>) -> vec3<f32> {
+    return material_eval_weighted(sp, v, l, 1.0, 1.0);
+}
+
+// SurfacePoint::eval_weighted: the base's specular lobe scaled by w_spec,
+// a rough coat's lobe by w_coat (the extracted caps' share beyond the
+// chain's mip 0, estimate/caps.wgsl).
+fn material_eval_weighted(sp: SurfacePoint, v: vec3<f32>, l: vec3<f32>, w_spec: f32, w_coat: f32) -> vec3<f32> {
     let n_dot_v = v.z;
     let n_dot_l = l.z;
     if n_dot_v <= 0.0 || n_dot_l <= 0.0 {
@@ -206,11 +213,11 @@ fn material_eval(sp: SurfacePoint, v: vec3<f32>, l: vec3<f32>) -> vec3<f32> {
     let h = normalize(v + l);
     let v_dot_h = max(dot(v, h), 0.0);
     let base = material_eval_diffuse_lobe(sp, n_dot_v, n_dot_l, v_dot_h)
-        + material_eval_specular_lobe(sp, n_dot_v, n_dot_l, h, v_dot_h);
+        + material_eval_specular_lobe(sp, n_dot_v, n_dot_l, h, v_dot_h) * w_spec;
     let t = material_coat_transmittance(sp, material_coat_n_dot_v(sp, v));
     let layered = base * t * (1.0 - sp.white) + vec3<f32>(sp.white * FRAC_1_PI * t);
     if material_coat_is_rough(sp) {
-        return layered + vec3<f32>(material_eval_coat_lobe(sp, v, l));
+        return layered + vec3<f32>(material_eval_coat_lobe(sp, v, l) * w_coat);
     }
     return layered;
 }

@@ -33,6 +33,7 @@ use lumo_core::bake::dfg::DfgLut;
 use lumo_core::bake::roughness::RoughnessMapping;
 use lumo_core::bake::sh::Sh9;
 use lumo_core::brdf::{Distribution, Shadowing};
+use lumo_core::estimate::caps::CapLight;
 use lumo_core::estimate::prefiltered::PrefilteredIbl;
 use wgpu::util::DeviceExt;
 
@@ -41,6 +42,32 @@ pub const MAX_MIPS: usize = 16;
 
 /// Most DFG tables (3 distributions × 5 shadowing functions = 15 pairs).
 pub const MAX_DFG_TABLES: usize = 16;
+
+/// Most extracted cap lights (lumo-core's `ExtractOptions` default budget).
+pub const MAX_CAPS: usize = 16;
+
+/// `CapLight` of shaders/estimate/caps.wgsl (environment space, the map's
+/// units: the shader turns the shading frame into the environment and
+/// scales by the intensity, as lumo-core's `shade_sample`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuCapLight {
+    pub direction: [f32; 3],
+    pub one_minus_cos: f32,
+    pub radiance: [f32; 3],
+    pub _pad: f32,
+}
+
+impl From<&CapLight> for GpuCapLight {
+    fn from(c: &CapLight) -> Self {
+        GpuCapLight {
+            direction: c.direction.to_array(),
+            one_minus_cos: c.one_minus_cos,
+            radiance: c.radiance.to_array(),
+            _pad: 0.0,
+        }
+    }
+}
 
 /// The split sum's value where a material's pair has no table
 /// ([A, B, D_disney] = [1, 0, 1]: a Fresnel-free mirror, Lambert albedo),
@@ -126,7 +153,7 @@ pub struct GpuDfgTables {
     pub tables: [GpuDfgTable; MAX_DFG_TABLES],
 }
 
-/// `PrefilteredParams` of shaders/estimate/prefiltered.wgsl (512 bytes, a
+/// `PrefilteredParams` of shaders/estimate/prefiltered.wgsl (1040 bytes, a
 /// valid uniform layout: every array element and struct 16-byte aligned).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
@@ -139,6 +166,14 @@ pub struct GpuPrefilteredParams {
     /// 1: multiple-scattering energy compensation.
     pub multiscatter: u32,
     pub dfg: GpuDfgTables,
+    /// Caps in `caps` (`PrefilteredIbl::lights`).
+    pub cap_count: u32,
+    /// 1: the specular lookup in the lobe's dominant direction.
+    pub dominant_direction: u32,
+    /// 1: the chain's mip 0 holds the lights (`PrefilteredIbl::lights_in_mip0`).
+    pub lights_in_mip0: u32,
+    pub _pad1: u32,
+    pub caps: [GpuCapLight; MAX_CAPS],
 }
 
 impl GpuPrefilteredParams {
@@ -149,6 +184,16 @@ impl GpuPrefilteredParams {
         // As lumo_core::environment::YRotation::from_degrees (and
         // render::globals): the same f32 cos/sin.
         let r = rotation_deg.to_radians();
+        if ibl.lights.len() > MAX_CAPS {
+            return Err(GpuError::Render(format!(
+                "{} extracted lights: the GPU prefiltered mode takes at most {MAX_CAPS}",
+                ibl.lights.len()
+            )));
+        }
+        let mut caps = [GpuCapLight::default(); MAX_CAPS];
+        for (g, c) in caps.iter_mut().zip(&ibl.lights) {
+            *g = GpuCapLight::from(c);
+        }
         Ok(GpuPrefilteredParams {
             sh: GpuSh9::from(&ibl.irradiance),
             mapping: GpuRoughnessMapping::new(&ibl.mapping, ibl.specular.mip_count())?,
@@ -157,6 +202,11 @@ impl GpuPrefilteredParams {
             intensity: ibl.intensity,
             multiscatter: ibl.multiscatter as u32,
             dfg,
+            cap_count: ibl.lights.len() as u32,
+            dominant_direction: ibl.dominant_direction as u32,
+            lights_in_mip0: ibl.lights_in_mip0 as u32,
+            _pad1: 0,
+            caps,
         })
     }
 }

@@ -65,13 +65,14 @@ pub enum Module {
     Estimate,
     Mc,
     Reference,
+    Caps,
     Prefiltered,
     Tonemap,
 }
 
 impl Module {
     /// Every module, in composition order.
-    pub const ALL: [Module; 27] = [
+    pub const ALL: [Module; 28] = [
         Module::Math,
         Module::Color,
         Module::BrdfFresnel,
@@ -97,6 +98,7 @@ impl Module {
         Module::Estimate,
         Module::Mc,
         Module::Reference,
+        Module::Caps,
         Module::Prefiltered,
         Module::Tonemap,
     ];
@@ -129,6 +131,7 @@ impl Module {
             Module::BakePrefilter => "bake/prefilter.wgsl",
             Module::Mc => "estimate/mc.wgsl",
             Module::Reference => "estimate/reference.wgsl",
+            Module::Caps => "estimate/caps.wgsl",
             Module::Prefiltered => "estimate/prefiltered.wgsl",
             Module::Tonemap => "tonemap.wgsl",
         }
@@ -162,6 +165,7 @@ impl Module {
             Module::BakePrefilter => include_str!("../shaders/bake/prefilter.wgsl"),
             Module::Mc => include_str!("../shaders/estimate/mc.wgsl"),
             Module::Reference => include_str!("../shaders/estimate/reference.wgsl"),
+            Module::Caps => include_str!("../shaders/estimate/caps.wgsl"),
             Module::Prefiltered => include_str!("../shaders/estimate/prefiltered.wgsl"),
             Module::Tonemap => include_str!("../shaders/tonemap.wgsl"),
         }
@@ -190,7 +194,8 @@ impl Module {
             Estimate => &[Sampling, Material, Light],
             Mc => &[Sampling, Material, Estimate],
             Reference => &[Sampling, Material],
-            Prefiltered => &[Environment, Material, BakeDfg, BakeSh, Estimate],
+            Caps => &[Sampling, Material, Estimate, Reference],
+            Prefiltered => &[Environment, Material, BakeDfg, BakeSh, Estimate, Caps],
             BakePrefilter => &[EnvironmentCube, Sampling],
         }
     }
@@ -247,6 +252,7 @@ impl Program {
                 Module::EnvironmentImportance,
                 Module::Mc,
                 Module::Reference,
+                Module::Caps,
                 Module::Prefiltered,
             ],
             Program::Accumulate | Program::Mips => &[],
@@ -373,6 +379,7 @@ pub fn constants() -> Vec<(&'static str, ConstValue)> {
         ),
         ("PREFILTERED_MAX_MIPS", U32(prefiltered::MAX_MIPS as u32)),
         ("PREFILTERED_MAX_DFG_TABLES", U32(prefiltered::MAX_DFG_TABLES as u32)),
+        ("PREFILTERED_MAX_CAPS", U32(prefiltered::MAX_CAPS as u32)),
         // The rough clear coat's (distribution, shadowing), whose DFG table
         // the split sum's coat term reads (lumo-core's material::COAT_LOBE).
         ("COAT_LOBE_DISTRIBUTION", U32(distribution_tag(COAT_LOBE.0))),
@@ -396,6 +403,9 @@ pub fn constants() -> Vec<(&'static str, ConstValue)> {
         ("SAMPLING_DIM_ENV_DIR", U32(dim::ENV_DIR)),
         ("SAMPLING_DIM_BRDF_DIR", U32(dim::BRDF_DIR)),
         ("SAMPLING_DIM_LOBE", U32(dim::LOBE)),
+        ("SAMPLING_DIM_CAP_DIR", U32(dim::CAP_DIR)),
+        ("SAMPLING_DIM_CAP_BRDF", U32(dim::CAP_BRDF)),
+        ("SAMPLING_DIM_CAP_LOBE", U32(dim::CAP_LOBE)),
         ("SCENE_T_MIN", F32(RAY_T_MIN)),
         ("LIGHT_DISTANCE_FAR", F32(lumo_core::light::DISTANCE_FAR)),
         ("TEXTURE_WRAP_REPEAT", U32(mt::wrap_tag(Wrap::Repeat))),

@@ -268,3 +268,21 @@ fn shading_variants_are_made_and_validate() {
     assert!(shaders::replace_once("a a", "a", "b").is_err());
     assert_eq!(shaders::replace_once("a b", "b", "c").as_deref(), Ok("a c"));
 }
+
+#[test]
+fn cap_light_layout_matches_naga() {
+    // PrefilteredParams, which holds them: tests/parity_prefiltered.rs.
+    use lumo_gpu::prefiltered::GpuCapLight;
+    let (module, _) = shaders::validate(&shaders::compose(&[Module::Prefiltered])).unwrap();
+    assert_layout(
+        &module,
+        "CapLight",
+        &[
+            ("direction", offset_of!(GpuCapLight, direction)),
+            ("one_minus_cos", offset_of!(GpuCapLight, one_minus_cos)),
+            ("radiance", offset_of!(GpuCapLight, radiance)),
+            ("_pad", offset_of!(GpuCapLight, _pad)),
+        ],
+        size_of::<GpuCapLight>(),
+    );
+}

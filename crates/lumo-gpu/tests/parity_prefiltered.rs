@@ -38,7 +38,7 @@ use lumo_core::environment::builtin::builtin_image;
 use lumo_core::environment::cube::{dir_to_face, CubeMap};
 use lumo_core::environment::equirect::Equirect;
 use lumo_core::environment::YRotation;
-use lumo_core::estimate::prefiltered::{shade, PrefilteredIbl};
+use lumo_core::estimate::prefiltered::{dominant_direction, shade, PrefilteredIbl};
 use lumo_core::estimate::ShadingFrame;
 use lumo_core::material::{SurfacePoint, COAT_LOBE};
 use lumo_core::sampling::reflect;
@@ -279,10 +279,18 @@ fn prefiltered_layouts_match_naga() {
             ("intensity", offset_of!(GpuPrefilteredParams, intensity)),
             ("multiscatter", offset_of!(GpuPrefilteredParams, multiscatter)),
             ("dfg", offset_of!(GpuPrefilteredParams, dfg)),
+            ("cap_count", offset_of!(GpuPrefilteredParams, cap_count)),
+            (
+                "dominant_direction",
+                offset_of!(GpuPrefilteredParams, dominant_direction),
+            ),
+            ("lights_in_mip0", offset_of!(GpuPrefilteredParams, lights_in_mip0)),
+            ("_pad1", offset_of!(GpuPrefilteredParams, _pad1)),
+            ("caps", offset_of!(GpuPrefilteredParams, caps)),
         ],
         size_of::<GpuPrefilteredParams>(),
     );
-    assert_eq!(size_of::<GpuPrefilteredParams>(), 512);
+    assert_eq!(size_of::<GpuPrefilteredParams>(), 1040);
 }
 
 // ---------------------------------------------------------------------------
@@ -463,7 +471,8 @@ fn prefiltered_shade_kernel() {
                 (n + unit(&mut r) * 0.9).normalize()
             };
             let sf = ShadingFrame::new(n, wo);
-            let rdir = sf.frame.to_world(reflect(sf.v, Vec3::Z));
+            // The specular fetch where `shade` reads it: the lobe's dominant direction.
+            let rdir = dominant_direction(sf.frame.n, sf.frame.to_world(reflect(sf.v, Vec3::Z)), sp.alpha);
             let n_dot_v = sf.v.z.clamp(MIN_DOT, 1.0);
             let (cdir, croughness, cdfg) = cpu_coat(ibl, sp, &sf);
             vec![
@@ -651,7 +660,7 @@ fn shade_through_the_bindings_equals_rust() {
     let gpu_sps: Vec<GpuSurfacePoint> = sps.iter().map(GpuSurfacePoint::from).collect();
     let body = "let sp = parity_sp[argu(2u).x];
         let sf = estimate_shading_frame(argf(0u).xyz, argf(1u).xyz);
-        let r = prefiltered_lookup_dir(prefiltered, sf);
+        let r = prefiltered_lookup_dir(prefiltered, sp, sf);
         let taps = prefiltered_dfg_taps(prefiltered.dfg, sp, sf);
         var fetch: PrefilteredFetch;
         fetch.specular = textureSampleLevel(prefiltered_cube, prefiltered_sampler, r,
@@ -729,7 +738,11 @@ fn shade_through_the_bindings_equals_rust() {
         let (mut worst_rough, mut rough) = (0.0f32, 0usize);
         for ((rec, sf), (g, e)) in recs.iter().zip(&frames).zip(out.iter().zip(&expected)) {
             let sp = &sps[rec[2][0] as usize];
-            let rdir = rot.to_env(sf.frame.to_world(reflect(sf.v, Vec3::Z)));
+            let rdir = rot.to_env(dominant_direction(
+                sf.frame.n,
+                sf.frame.to_world(reflect(sf.v, Vec3::Z)),
+                sp.alpha,
+            ));
             let (cdir, croughness, _) = cpu_coat(ibl, sp, sf);
             let m = ibl.specular.mip_count();
             let size = ibl.specular.size();

@@ -1,12 +1,14 @@
-//! The renderer's prefiltered mode (split sum from a baked IBL) against
-//! lumo-core's `estimate::prefiltered::shade` at every pixel centre's ray
+//! The renderer's prefiltered mode (split sum from a baked IBL, the built-in
+//! sky's sun extracted as a cap light) against lumo-core's
+//! `estimate::prefiltered::shade_sample` at every pixel centre's ray
 //! hit: the same estimator through the GPU's half-float cube — the built-in
 //! scenes, and the spheres under glTF rough clear coats (the coat's second
 //! DFG table, COAT_LOBE's, and its lookup at the coat's roughness).
 
 use lumo_core::environment::builtin::builtin_image;
 use lumo_core::environment::Environment;
-use lumo_core::estimate::prefiltered::shade;
+use lumo_core::estimate::caps::CapSample;
+use lumo_core::estimate::prefiltered::shade_sample;
 use lumo_core::estimate::Mode;
 use lumo_core::estimate::ShadingFrame;
 use lumo_core::glam::Vec2;
@@ -35,6 +37,7 @@ fn prefiltered_mode_matches_lumo_core_split_sum() {
         let genv = GpuEnvironment::upload(&ctx, &env);
         let mut ibl = lumo_cpu::bake::bake_ibl(&s, &env, &|_| {});
         ibl.multiscatter = multiscatter;
+        assert_eq!(ibl.lights.len(), 1, "the sky's sun is extracted");
         // The bake adds the coat lobe's table where a rough coat needs it.
         if s.materials.iter().any(|(_, m)| m.has_rough_coat()) {
             assert!(ibl.dfg_of(COAT_LOBE).is_some(), "{scene_name}: no COAT_LOBE table");
@@ -64,10 +67,13 @@ fn prefiltered_mode_matches_lumo_core_split_sum() {
                 let uv = if m.needs_uv() { h.uv() } else { Vec2::ZERO };
                 let sp = m.at(uv, s.brdf);
                 let sf = ShadingFrame::new(h.normal, -d);
-                let want = shade(&ibl, &sp, &sf);
+                // The split sum of the map's remainder plus the extracted
+                // sun's sample 0 of this pixel (frame 0 of seed 0's plan).
+                let cs = CapSample::at_pixel(0, x as u32, y as u32, 0);
+                let want = shade_sample(&ibl, &sp, &sf, cs);
                 let got = img.get(x, y);
                 let bare = lumo_core::material::SurfacePoint { clearcoat: 0.0, ..sp };
-                uncoated += (got - shade(&ibl, &bare, &sf)).abs().element_sum() as f64;
+                uncoated += (got - shade_sample(&ibl, &bare, &sf, cs)).abs().element_sum() as f64;
                 num += (got - want).abs().element_sum() as f64;
                 den += want.abs().element_sum() as f64;
                 if !m.needs_uv() {

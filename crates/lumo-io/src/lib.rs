@@ -17,6 +17,7 @@ pub mod gltf;
 pub mod hdr;
 pub mod image_file;
 pub mod ktx2;
+pub mod lights_json;
 pub mod png;
 pub mod scene;
 pub mod sh_json;

@@ -51,11 +51,25 @@ impl Bake {
         Ok(numpy::IntoPyArray::into_pyarray(a, py))
     }
 
-    /// The bright sources split out of the map as lights (none yet: the
-    /// extraction is the fidelity issue's).
+    /// The bright sources extracted from the map (the SH and mips ≥ 1 hold
+    /// the rest; `NAME.lights.json`): one dict per cap, `direction` (unit,
+    /// towards the light, environment frame), `solid_angle` (sr),
+    /// `angular_radius_deg`, `radiance` and `irradiance` ([r, g, b]).
     #[getter]
-    fn lights(&self) -> Vec<PyObject> {
-        Vec::new()
+    fn lights(&self, py: Python<'_>) -> PyResult<Vec<PyObject>> {
+        self.baked
+            .lights
+            .iter()
+            .map(|c| {
+                let d = pyo3::types::PyDict::new(py);
+                d.set_item("direction", c.direction.to_array())?;
+                d.set_item("solid_angle", c.solid_angle())?;
+                d.set_item("angular_radius_deg", c.angular_radius().to_degrees())?;
+                d.set_item("radiance", c.radiance.to_array())?;
+                d.set_item("irradiance", c.irradiance().to_array())?;
+                Ok(d.into_any().unbind())
+            })
+            .collect()
     }
 
     /// Seconds per stage, in order.
@@ -90,6 +104,8 @@ impl Bake {
             irradiance_cube: b.irradiance_cube.as_ref(),
             format,
             faces,
+            lights: &b.lights,
+            lights_energy_fraction: b.lights_energy_fraction,
         };
         py.allow_threads(|| bundle.write(&BundlePaths::of(&out))).or_lumo()?;
         Ok(out)
@@ -102,13 +118,14 @@ impl Bake {
 }
 
 /// bake(env, size=256, samples=None, brdf="frostbite", target="lumo", mips=None,
-///      lut_size=64, mapping="linear", device="cpu", threads=None, progress=None) -> Bake
+///      lut_size=64, mapping="linear", device="cpu", threads=None, progress=None,
+///      extract=True) -> Bake
 ///
 /// The prefiltered IBL `lumo bake` computes (see the `lumo` package docs).
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
 #[pyo3(signature = (env, size = 256, samples = None, brdf = "frostbite", target = "lumo", mips = None,
-    lut_size = 64, mapping = "linear", device = "cpu", threads = None, progress = None))]
+    lut_size = 64, mapping = "linear", device = "cpu", threads = None, progress = None, extract = true))]
 pub fn bake(
     py: Python<'_>,
     env: &Bound<'_, PyAny>,
@@ -122,6 +139,7 @@ pub fn bake(
     device: &str,
     threads: Option<usize>,
     progress: Option<&Bound<'_, PyAny>>,
+    extract: bool,
 ) -> PyResult<Bake> {
     if target != "lumo" {
         return Err(lumo_err(format!(
@@ -140,6 +158,7 @@ pub fn bake(
         device: parse::<Device>("device", device)?,
         adapter: Default::default(),
         threads,
+        extract,
     };
     let n_mips = req.validate().or_lumo()?;
     let (notes, kept) = collecting();

@@ -86,6 +86,7 @@ pub fn render<'py>(
         settings: lumo_app::plan::settings(mode, &counts).or_lumo()?,
         scene: s,
         multiscatter: false,
+        extract: true,
         device: parse::<Device>("device", device)?,
         adapter: Default::default(),
         frames: None,

@@ -45,14 +45,18 @@ def test_bake_writes_the_cli_bundle_byte_for_byte(tmp_path):
     run_cli(tmp_path, "bake", "sky", "-o", "cli.ktx2", "--size", "16", "--lut-size", "8", "-q")
     b = lumo.bake("sky", size=16, lut_size=8)
     b.write(tmp_path / "py.ktx2")
-    for suffix in [".ktx2", ".sh.json", ".dfg.exr"]:
+    for suffix in [".ktx2", ".sh.json", ".dfg.exr", ".lights.json", ".lights.gltf"]:
         a, c = (tmp_path / f"py{suffix}").read_bytes(), (tmp_path / f"cli{suffix}").read_bytes()
         assert a == c, suffix
     assert [m.shape for m in b.specular] == [(6, s, s, 3) for s in (16, 8, 4, 2, 1)]
     assert b.roughness[0] == 0.0 and b.roughness[-1] == 1.0
     assert b.sh.shape == (9, 3) and b.dfg.shape == (8, 8, 3)
-    assert np.array_equal(b.sh, lumo.sh9("sky"))
-    assert b.lights == []
+    # The sky's sun is extracted: the SH is the rest's; without extraction
+    # it is the whole map's.
+    assert len(b.lights) == 1 and b.lights[0]["solid_angle"] > 0
+    assert not np.array_equal(b.sh, lumo.sh9("sky"))
+    whole = lumo.bake("sky", size=16, lut_size=8, extract=False)
+    assert whole.lights == [] and np.array_equal(whole.sh, lumo.sh9("sky"))
     # A folder gets specular.ktx2 and its siblings.
     (tmp_path / "out").mkdir()
     assert pathlib.Path(b.write(tmp_path / "out")).name == "specular.ktx2"

@@ -19,6 +19,17 @@ pub const BRIGHT_OVER_MEAN: f32 = 16.0;
 /// unchanged (its 168 fit).
 pub const BRIGHT_MAX: usize = 512;
 
+/// The bright-texel split of a map's remainder after extraction
+/// (`environment::extract` took `energy_fraction` of its energy out): the
+/// threshold kept in the whole map's terms, [`BRIGHT_OVER_MEAN`] × the
+/// whole map's mean = that over (1 − f) × the rest's mean, so that the few
+/// moderately bright texels the extraction left are split as before and
+/// the rest's lowered mean does not pull [`BRIGHT_MAX`] ordinary texels
+/// into the exact sum (each costs a dot product per output texel).
+pub fn rest_split(energy_fraction: f32) -> (f32, usize) {
+    (BRIGHT_OVER_MEAN / (1.0 - energy_fraction).max(1e-3), BRIGHT_MAX)
+}
+
 /// The brightest texels of a source level, split off so that the filter
 /// integrates them exactly while the taps see only the smoother rest.
 ///
@@ -89,6 +100,27 @@ impl BrightTexels {
             faces[f][i] = Vec3::ZERO;
         }
         (bright, CubeLevel::new(n, faces))
+    }
+
+    /// Extracted cap lights (`estimate::caps`) as point sets: each cap's
+    /// `per_side`² stratified points uniform in its solid angle, each
+    /// carrying L Ω / per_side². [`Self::integrate`] of the set is then
+    /// the caps' share of a prefiltered mip (the texel quadrature of a cap
+    /// as fine as its points), for checking a chain baked without them.
+    pub fn from_caps(caps: &[crate::estimate::caps::CapLight], per_side: usize) -> BrightTexels {
+        let k = per_side.max(1);
+        let mut out = BrightTexels::default();
+        for cap in caps {
+            let power = cap.power() / (k * k) as f32;
+            for j in 0..k {
+                for i in 0..k {
+                    let u = glam::Vec2::new((i as f32 + 0.5) / k as f32, (j as f32 + 0.5) / k as f32);
+                    out.dirs.push(cap.sample(u));
+                    out.power.push(power);
+                }
+            }
+        }
+        out
     }
 
     /// Whether no texel was split off.

@@ -153,6 +153,28 @@ impl Sh9 {
         albedo * std::f32::consts::FRAC_1_PI * self.irradiance(n)
     }
 
+    /// The exact projection of a cap of uniform radiance L (half-angle θ,
+    /// t = 1 − cos θ) around unit `d`: zonal about d, so L_lm = 2π L
+    /// (∫_{cos θ}^1 P_l(x) dx) Y_lm(d), with ∫P₀ = t, ∫P₁ = t(2 − t)/2,
+    /// ∫P₂ = c(1 − c²)/2 (c = 1 − t) — the terms an extracting bake took
+    /// out of its SH, for adding back or taking out (`Sh9::add`).
+    pub fn cap(d: Vec3, one_minus_cos: f32, radiance: Vec3) -> Sh9 {
+        let t = one_minus_cos as f64;
+        let c = 1.0 - t;
+        let band = [t, t * (2.0 - t) / 2.0, c * (1.0 - c * c) / 2.0];
+        let y = basis(d.normalize());
+        Sh9 {
+            coeffs: std::array::from_fn(|i| radiance * (2.0 * std::f64::consts::PI * band[BAND[i]]) as f32 * y[i]),
+        }
+    }
+
+    /// `self` + `k` × `other`, coefficient by coefficient.
+    pub fn add(&self, other: &Sh9, k: f32) -> Sh9 {
+        Sh9 {
+            coeffs: std::array::from_fn(|i| self.coeffs[i] + other.coeffs[i] * k),
+        }
+    }
+
     /// The coefficients pre-multiplied by Â_l/π, so that a shader's
     /// Σ c'_lm Y_lm(n) is the Lambertian radiance for white albedo (the form
     /// Filament's cmgen writes).
@@ -160,5 +182,41 @@ impl Sh9 {
         Sh9 {
             coeffs: std::array::from_fn(|i| self.coeffs[i] * (A_HAT[BAND[i]] * std::f32::consts::FRAC_1_PI)),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_cap_projects_as_its_texels() {
+        // A 10° cap painted into a fine equirect against the zonal formula.
+        let d = Vec3::new(0.3, 0.8, -0.52).normalize();
+        let half = 10f32.to_radians();
+        let (w, h) = (1024, 512);
+        let mut img = crate::image::Image::filled(w, h, Vec3::ZERO);
+        for y in 0..h {
+            for x in 0..w {
+                let u = glam::Vec2::new((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32);
+                if crate::environment::equirect::uv_to_dir(u).dot(d) >= half.cos() {
+                    img.pixels[y * w + x] = Vec3::new(2.0, 1.0, 0.5);
+                }
+            }
+        }
+        let texels = project_equirect(&Equirect::new(img));
+        let exact = Sh9::cap(d, 1.0 - half.cos(), Vec3::new(2.0, 1.0, 0.5));
+        let scale = exact.coeffs[0].x;
+        for i in 0..9 {
+            let e = (texels.coeffs[i] - exact.coeffs[i]).abs().max_element();
+            assert!(
+                e < 0.01 * scale,
+                "coefficient {i}: {} vs {}",
+                texels.coeffs[i],
+                exact.coeffs[i]
+            );
+        }
+        let back = texels.add(&exact, -1.0);
+        assert!(back.coeffs.iter().all(|c| c.abs().max_element() < 0.01 * scale));
     }
 }

@@ -287,6 +287,38 @@ pub struct CubeMap {
 /// equirect is denser (never sparser) everywhere else.
 pub const EQUIRECT_TO_CUBE_SUBSAMPLES: usize = 4;
 
+/// `[f(0), …, f(jobs − 1)]` computed on scoped threads, about one per
+/// available core (std only: lumo-core stays free of rayon), or in turn
+/// where threads are unavailable (wasm32) — the same values either way,
+/// each job being one deterministic computation. Resampling a 1024 × 512
+/// map to 256² faces (the two faces' tap coordinates, then six faces of
+/// 2 × 2 bilinear taps) is what it is for: the bake's extraction resamples
+/// twice (the whole map and its rest).
+pub fn in_parallel<T: Send>(jobs: usize, f: &(dyn Fn(usize) -> T + Sync)) -> Vec<T> {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(jobs);
+    if threads > 1 {
+        let per = jobs.div_ceil(threads);
+        let done: Option<Vec<T>> = std::thread::scope(|s| {
+            let handles: Vec<_> = (0..jobs)
+                .step_by(per)
+                .map(|start| {
+                    std::thread::Builder::new()
+                        .spawn_scoped(s, move || (start..(start + per).min(jobs)).map(f).collect::<Vec<T>>())
+                })
+                .collect();
+            let mut out = Vec::with_capacity(jobs);
+            for h in handles {
+                out.extend(h.ok()?.join().ok()?);
+            }
+            Some(out)
+        });
+        if let Some(v) = done.filter(|v| v.len() == jobs) {
+            return v;
+        }
+    }
+    (0..jobs).map(f).collect()
+}
+
 impl CubeMap {
     /// Resample an equirect onto a `size`² cube (box filter over each cube
     /// texel's footprint, EQUIRECT_TO_CUBE_SUBSAMPLES² stratified bilinear
@@ -314,8 +346,8 @@ impl CubeMap {
                 .map(|q| super::equirect::dir_to_uv(face_dir(f, coord(q % n), coord(q / n)).normalize()))
                 .collect()
         };
-        let side = grid(FACE_NEG_Z);
-        let top = grid(FACE_POS_Y);
+        let mut grids = in_parallel(2, &|i| grid([FACE_NEG_Z, FACE_POS_Y][i])).into_iter();
+        let (side, top) = (grids.next().unwrap_or_default(), grids.next().unwrap_or_default());
         let wrap = |u: f32| {
             if u >= 1.0 {
                 u - 1.0
@@ -359,7 +391,8 @@ impl CubeMap {
             }
             out
         };
-        let level0 = CubeLevel::new(size, [face(0), face(1), face(2), face(3), face(4), face(5)]);
+        let mut faces = in_parallel(6, &face).into_iter();
+        let level0 = CubeLevel::new(size, std::array::from_fn(|_| faces.next().unwrap_or_default()));
         Self::with_mips(level0)
     }
 

@@ -12,6 +12,7 @@
 pub mod builtin;
 pub mod cube;
 pub mod equirect;
+pub mod extract;
 pub mod importance;
 pub mod sun;
 

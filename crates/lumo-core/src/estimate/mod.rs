@@ -12,8 +12,10 @@
 //!   sets, optionally with filtered (mip) lookups.
 //! - [`reference`](mod@reference): the converged ground truth — multiple
 //!   importance sampling of the BRDF and the environment (Veach 1997).
-//! - [`prefiltered`]: the split-sum approximation from baked data.
+//! - [`prefiltered`]: the split-sum approximation from baked data, beside
+//!   the map's extracted bright sources shaded as cap lights ([`caps`]).
 
+pub mod caps;
 pub mod mc;
 pub mod prefiltered;
 pub mod reference;

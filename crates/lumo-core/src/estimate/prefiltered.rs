@@ -16,7 +16,13 @@
 //! weight of the diffuse lobe uses n·v in place of glTF's per-direction v·h
 //! (the split sum has no per-direction term); F0 for the lobes is the
 //! material's mix (1 − metallic)·s·f0 + metallic·base_color.
+//!
+//! With bright-source extraction (the default bake), the cube and the SH
+//! hold the map without its sun or softboxes, and those are added per
+//! sub-pixel sample as cap lights with the full BRDF ([`shade_sample`],
+//! [`super::caps`]).
 
+use super::caps::{CapLight, CapSample, LobeWeights};
 use super::ShadingFrame;
 use crate::bake::dfg::{self, DfgLut};
 use crate::bake::roughness::RoughnessMapping;
@@ -46,6 +52,20 @@ pub struct PrefilteredIbl {
     pub multiscatter: bool,
     pub intensity: f32,
     rotation: YRotation,
+    /// The map's extracted bright sources ([`super::caps`]) in environment
+    /// space and the map's units (rotated and scaled at shading, as the
+    /// cube is); empty without extraction (the cube and SH then hold the
+    /// whole map).
+    pub lights: Vec<CapLight>,
+    /// Read the specular chain in the lobe's dominant direction
+    /// ([`dominant_direction`]) instead of the mirror direction (on by
+    /// default: measured in docs/accuracy.md).
+    pub dominant_direction: bool,
+    /// Whether the chain's mip 0 holds the whole map, `lights` included
+    /// (lumo's extracting bakes: the mirror mip keeps the sources' true
+    /// shapes), so that the caps add only what the lookup's lod leaves out
+    /// ([`super::caps::LobeWeights`]); false: no mip holds them.
+    pub lights_in_mip0: bool,
 }
 
 impl PrefilteredIbl {
@@ -64,6 +84,54 @@ impl PrefilteredIbl {
             multiscatter: false,
             intensity,
             rotation: YRotation::from_degrees(rotation_deg),
+            lights: Vec::new(),
+            dominant_direction: true,
+            lights_in_mip0: false,
+        }
+    }
+
+    /// The same IBL with `lights` (environment space, the map's units: what
+    /// `environment::extract` found and took out of `irradiance` and of
+    /// every mip of `specular` but mip 0, which holds the whole map).
+    pub fn with_lights(mut self, lights: &[CapLight]) -> Self {
+        self.lights = lights.to_vec();
+        self.lights_in_mip0 = !lights.is_empty();
+        self
+    }
+
+    /// The caps' share of each lobe at `sp` ([`LobeWeights`]): min(λ, 1) of
+    /// the chain's lod λ at the lobe's roughness when mip 0 holds the
+    /// lights, all of them otherwise.
+    #[inline]
+    pub fn lobe_weights(&self, sp: &SurfacePoint) -> LobeWeights {
+        if !self.lights_in_mip0 {
+            return LobeWeights::ALL;
+        }
+        let m = self.specular.mip_count();
+        let w = |roughness: f32| self.mapping.lod(roughness, m).clamp(0.0, 1.0);
+        let coat_roughness = if sp.coat_is_rough() {
+            sp.clearcoat_alpha.sqrt()
+        } else {
+            0.0
+        };
+        LobeWeights {
+            specular: w(sp.roughness),
+            coat: w(coat_roughness),
+        }
+    }
+
+    /// `sf` with its frame turned into the environment's space (the caps'
+    /// space; the local view direction is unchanged).
+    #[inline]
+    pub fn to_env_frame(&self, sf: &ShadingFrame) -> ShadingFrame {
+        let f = &sf.frame;
+        ShadingFrame {
+            frame: crate::sampling::Frame {
+                t: self.to_env(f.t),
+                b: self.to_env(f.b),
+                n: self.to_env(f.n),
+            },
+            v: sf.v,
         }
     }
 
@@ -99,6 +167,21 @@ impl PrefilteredIbl {
     }
 }
 
+/// The direction the prefiltered chain is read in for a lobe of GGX
+/// `alpha` about unit normal `n` with mirror direction `r`: the lobe's
+/// dominant direction, which leans from r towards n as the surface
+/// roughens and the view grazes (the off-specular peak the n = v = r
+/// prefilter cannot produce) — Lagarde & de Rousiers 2014, "Moving
+/// Frostbite to PBR", §4.9.3, listing 22: lerp(n, r, s(√s + α)), s = 1 − α.
+/// Measured on one sphere under `sunrise` (GGX α = 0.5, the sun behind it):
+/// relative RMSE 52 % → 15 %, bias of the mean +29 % → +8 %.
+#[inline]
+pub fn dominant_direction(n: Vec3, r: Vec3, alpha: f32) -> Vec3 {
+    let s = (1.0 - alpha).clamp(0.0, 1.0);
+    let t = s * (s.sqrt() + alpha);
+    (n + (r - n) * t).normalize()
+}
+
 /// F0 of the split sum's specular lobe: the material's mix
 /// (1 − metallic)·s·f0 + metallic·base_color.
 #[inline]
@@ -128,6 +211,21 @@ pub fn multiscatter_compensation(sp: &SurfacePoint, a: f32, b: f32) -> Option<Ve
     (a + b > 0.0).then(|| dfg::compensation(a + b, lobe_f0(sp)))
 }
 
+/// One sub-pixel sample of the prefiltered mode: the split sum of the
+/// map's remainder ([`shade`]) plus the extracted lights' sample `s`
+/// ([`super::caps::shade`]; nothing without extraction).
+#[inline]
+pub fn shade_sample(ibl: &PrefilteredIbl, sp: &SurfacePoint, sf: &ShadingFrame, s: CapSample) -> Vec3 {
+    let base = shade(ibl, sp, sf);
+    if ibl.lights.is_empty() {
+        return base;
+    }
+    // The caps live in the environment's space: shade there (the frame
+    // turned, the local directions the same) and scale as the cube is.
+    let w = ibl.lobe_weights(sp);
+    base + super::caps::shade(&ibl.lights, sp, &ibl.to_env_frame(sf), s, &w) * ibl.intensity
+}
+
 /// Reflected radiance towards the viewer by the split sum.
 pub fn shade(ibl: &PrefilteredIbl, sp: &SurfacePoint, sf: &ShadingFrame) -> Vec3 {
     let n = sf.frame.n;
@@ -143,7 +241,12 @@ pub fn shade(ibl: &PrefilteredIbl, sp: &SurfacePoint, sf: &ShadingFrame) -> Vec3
             e_spec *= c;
         }
     }
-    let specular = ibl.specular_radiance(r, sp.roughness) * e_spec;
+    let r_spec = if ibl.dominant_direction {
+        dominant_direction(n, r, sp.alpha)
+    } else {
+        r
+    };
+    let specular = ibl.specular_radiance(r_spec, sp.roughness) * e_spec;
     let fd = f_schlick(sp.f0, n_dot_v) * sp.specular;
     let diffuse_scale = (1.0 - sp.metallic) * (1.0 - fd.max_element());
     let diffuse_albedo = match sp.diffuse {

@@ -484,7 +484,17 @@ impl SurfacePoint {
     /// The non-delta BRDF f(v, l) (local frame, z = n), coat attenuation and
     /// white layer included; the coat's mirror is a delta lobe, handled by the
     /// estimators as one exact lookup.
+    #[inline]
     pub fn eval(&self, v: Vec3, l: Vec3) -> Vec3 {
+        self.eval_weighted(v, l, 1.0, 1.0)
+    }
+
+    /// [`Self::eval`] with the base's specular lobe scaled by `w_spec` and a
+    /// rough coat's lobe by `w_coat` (the diffuse and white layers as they
+    /// are): the share of the extracted caps that the prefiltered chain's
+    /// lowest mip does not already hold (`estimate::caps`). Weights of 1
+    /// give `eval` bit for bit.
+    pub fn eval_weighted(&self, v: Vec3, l: Vec3, w_spec: f32, w_coat: f32) -> Vec3 {
         let n_dot_v = v.z;
         let n_dot_l = l.z;
         if n_dot_v <= 0.0 || n_dot_l <= 0.0 {
@@ -492,12 +502,12 @@ impl SurfacePoint {
         }
         let h = (v + l).normalize();
         let v_dot_h = v.dot(h).max(0.0);
-        let base =
-            self.eval_diffuse_lobe(n_dot_v, n_dot_l, v_dot_h) + self.eval_specular_lobe(n_dot_v, n_dot_l, h, v_dot_h);
+        let base = self.eval_diffuse_lobe(n_dot_v, n_dot_l, v_dot_h)
+            + self.eval_specular_lobe(n_dot_v, n_dot_l, h, v_dot_h) * w_spec;
         let t = self.coat_transmittance(self.coat_n_dot_v(v));
         let layered = base * t * (1.0 - self.white) + Vec3::splat(self.white * FRAC_1_PI * t);
         if self.coat_is_rough() {
-            layered + Vec3::splat(self.eval_coat_lobe(v, l))
+            layered + Vec3::splat(self.eval_coat_lobe(v, l) * w_coat)
         } else {
             layered
         }

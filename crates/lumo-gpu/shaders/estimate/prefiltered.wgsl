@@ -38,7 +38,7 @@
 // material sp) as:
 //
 //   let sf = estimate_shading_frame(n, wo);
-//   let r = prefiltered_lookup_dir(prefiltered, sf);   // environment frame
+//   let r = prefiltered_lookup_dir(prefiltered, sp, sf);   // environment frame
 //   let taps = prefiltered_dfg_taps(prefiltered.dfg, sp, sf);
 //   var fetch: PrefilteredFetch;
 //   fetch.specular = textureSampleLevel(prefiltered_cube, prefiltered_sampler, r,
@@ -100,6 +100,16 @@ struct PrefilteredParams {
     // 1: multiple-scattering energy compensation on.
     multiscatter: u32,
     dfg: PrefilteredDfgTables,
+    // The map's extracted bright sources (estimate/caps.wgsl), environment
+    // space and the map's units; cap_count of them.
+    cap_count: u32,
+    // 1: the specular lookup in the lobe's dominant direction.
+    dominant_direction: u32,
+    // 1: the chain's mip 0 holds the whole map, caps included
+    // (PrefilteredIbl::lights_in_mip0).
+    lights_in_mip0: u32,
+    _pad1: u32,
+    caps: array<CapLight, PREFILTERED_MAX_CAPS>,
 }
 
 // The values prefiltered_shade needs that only the caller can fetch.
@@ -173,9 +183,43 @@ fn prefiltered_coat_roughness(sp: SurfacePoint) -> f32 {
 // Environment-frame direction of the specular lookup: the mirror direction
 // r = reflect(v, n) (the split sum's n = v = r), rotated into the
 // environment.
-fn prefiltered_lookup_dir(p: PrefilteredParams, sf: ShadingFrame) -> vec3<f32> {
-    let r = sampling_frame_to_world(sf.frame, sampling_reflect(sf.v, vec3<f32>(0.0, 0.0, 1.0)));
+fn prefiltered_lookup_dir(p: PrefilteredParams, sp: SurfacePoint, sf: ShadingFrame) -> vec3<f32> {
+    var r = sampling_frame_to_world(sf.frame, sampling_reflect(sf.v, vec3<f32>(0.0, 0.0, 1.0)));
+    if p.dominant_direction != 0u {
+        r = prefiltered_dominant_direction(sf.frame.n, r, sp.alpha);
+    }
     return environment_to_env(r, p.cos_rot, p.sin_rot);
+}
+
+// dominant_direction: lerp(n, r, s(√s + α)), s = 1 − α (Lagarde & de
+// Rousiers 2014, §4.9.3): the lobe's off-specular peak.
+fn prefiltered_dominant_direction(n: vec3<f32>, r: vec3<f32>, alpha: f32) -> vec3<f32> {
+    let s = clamp(1.0 - alpha, 0.0, 1.0);
+    let t = s * (sqrt(s) + alpha);
+    return normalize(n + (r - n) * t);
+}
+
+// PrefilteredIbl::lobe_weights: min(λ, 1) of the chain's lod at the base's
+// and the coat's roughness when mip 0 holds the lights, else 1.
+fn prefiltered_lobe_weights(p: PrefilteredParams, sp: SurfacePoint) -> CapLobeWeights {
+    var w: CapLobeWeights;
+    w.specular = 1.0;
+    w.coat = 1.0;
+    if p.lights_in_mip0 != 0u {
+        w.specular = clamp(prefiltered_lod(p.mapping, sp.roughness), 0.0, 1.0);
+        w.coat = clamp(prefiltered_lod(p.mapping, prefiltered_coat_roughness(sp)), 0.0, 1.0);
+    }
+    return w;
+}
+
+// PrefilteredIbl::to_env_frame: the shading frame turned into the
+// environment's space (the caps' space), the local view unchanged.
+fn prefiltered_env_frame(p: PrefilteredParams, sf: ShadingFrame) -> ShadingFrame {
+    var e = sf;
+    e.frame.t = environment_to_env(sf.frame.t, p.cos_rot, p.sin_rot);
+    e.frame.b = environment_to_env(sf.frame.b, p.cos_rot, p.sin_rot);
+    e.frame.n = environment_to_env(sf.frame.n, p.cos_rot, p.sin_rot);
+    return e;
 }
 
 // Environment-frame direction of the coat's lookup: r_c = reflect(v, n_c)

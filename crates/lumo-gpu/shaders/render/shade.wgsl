@@ -194,10 +194,29 @@ fn shade_ray_direction(frag: vec2<f32>) -> vec3<f32> {
     return camera_direction(globals.camera, frag + globals.jitter);
 }
 
-// estimate::prefiltered::shade through the bindings: the fetch sequence of
-// estimate/prefiltered.wgsl's header.
-fn shade_prefiltered(sp: SurfacePoint, sf: ShadingFrame) -> vec3<f32> {
-    let r = prefiltered_lookup_dir(prefiltered, sf);
+// estimate::prefiltered::shade_sample through the bindings: the fetch
+// sequence of estimate/prefiltered.wgsl's header, then the extracted caps'
+// sample of this frame (estimate/caps.wgsl; sample plan_index of the
+// CPU's plan, as lumo-cpu's sub-pixel sample k).
+fn shade_prefiltered(sp: SurfacePoint, sf: ShadingFrame, px: vec2<u32>) -> vec3<f32> {
+    var c = shade_prefiltered_split_sum(sp, sf);
+    if prefiltered.cap_count > 0u {
+        let se = prefiltered_env_frame(prefiltered, sf);
+        let s = caps_sample_at_pixel(globals.seed, px.x, px.y, globals.plan_index);
+        let b = caps_brdf_draw(sp, se, s);
+        let w = prefiltered_lobe_weights(prefiltered, sp);
+        var lc = vec3<f32>(0.0);
+        for (var i = 0u; i < min(prefiltered.cap_count, PREFILTERED_MAX_CAPS); i++) {
+            lc += caps_shade_one(prefiltered.caps[i], sp, se, s, b, w);
+        }
+        c += lc * prefiltered.intensity;
+    }
+    return c;
+}
+
+// estimate::prefiltered::shade: the split sum of the map's remainder.
+fn shade_prefiltered_split_sum(sp: SurfacePoint, sf: ShadingFrame) -> vec3<f32> {
+    let r = prefiltered_lookup_dir(prefiltered, sp, sf);
     let taps = prefiltered_dfg_taps(prefiltered.dfg, sp, sf);
     var fetch: PrefilteredFetch;
     fetch.specular = textureSampleLevel(prefiltered_cube, prefiltered_sampler, r,
@@ -388,7 +407,7 @@ fn sphere_fs(in: SphereOut) -> @location(0) vec4<f32> {
         // The ground truth: visibility included (lights and environment).
         return vec4<f32>(shade_reference(sp, sf, px, p, n) + shade_punctual_shadowed(sp, sf, p, n), 1.0);
     } else if globals.estimator == ESTIMATOR_PREFILTERED {
-        c = shade_prefiltered(sp, sf);
+        c = shade_prefiltered(sp, sf, px);
     } else {
         c = shade_mc(sp, sf, px);
     }

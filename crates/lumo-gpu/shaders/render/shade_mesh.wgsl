@@ -160,7 +160,7 @@ fn mesh_fs(in: MeshOut, @builtin(front_facing) front: bool) -> @location(0) vec4
     }
     var ibl: vec3<f32>;
     if globals.estimator == ESTIMATOR_PREFILTERED {
-        ibl = shade_prefiltered(sp, sf);
+        ibl = shade_prefiltered(sp, sf, px);
     } else {
         ibl = shade_mc(sp, sf, px);
     }

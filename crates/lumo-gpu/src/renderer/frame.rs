@@ -10,6 +10,7 @@ use super::scene_data::RenderGlobals;
 use super::Renderer;
 use crate::mesh;
 use crate::GpuContext;
+use lumo_core::estimate::Mode;
 use wgpu::util::DeviceExt;
 
 /// The frame's sub-pixel offset from the pixel centre: lumo-core's
@@ -41,6 +42,12 @@ impl Renderer {
             g.seed = self.opts.seed;
             g.plan_index = k;
             g.plan_count = count;
+        } else if self.res.mode == Mode::Prefiltered && self.opts.subpixel_plan && self.opts.progressive {
+            // The CPU's plan too: frame k is sub-pixel sample k, whose
+            // extracted caps take point k of the seed's per-pixel rotations
+            // (estimate/caps.wgsl), as lumo-cpu's sample k does.
+            g.seed = self.opts.seed;
+            g.plan_index = k;
         } else {
             g.seed = frame_seed(self.opts.seed, k);
         }

@@ -30,7 +30,7 @@ __all__ = ["Bake", "LumoError", "bake", "compare", "info", "load_env", "render",
 
 
 def bake(env, size=256, samples=None, brdf="frostbite", target="lumo", *, mips=None, lut_size=64,
-         mapping="linear", device="cpu", threads=None, progress=None):
+         mapping="linear", device="cpu", threads=None, progress=None, extract=True):
     """Bake precomputed IBL from ``env`` (an ``(H, W, 3)`` float32 array, a
     path to an .hdr/.exr/.ktx2, or a built-in name: ``"sky"``, ``"white"``,
     ``"axes"``).
@@ -40,9 +40,13 @@ def bake(env, size=256, samples=None, brdf="frostbite", target="lumo", *, mips=N
     ``mapping`` is ``"linear"`` (mip m of M at roughness m/(M-1)) or
     ``"filament"``; ``target`` is ``"lumo"`` (lumo's bundle). ``progress``,
     if given, is called as ``progress(done, total)`` from the calling thread.
+    ``extract`` takes the map's bright sources (a sun, softboxes) out as cap
+    lights (:attr:`Bake.lights`; the SH and mips >= 1 hold the rest, mip 0
+    the whole map), as ``lumo bake`` does; ``False`` is ``--no-extract``.
     Returns a :class:`Bake`.
     """
-    return _lumo.bake(env, size, samples, brdf, target, mips, lut_size, mapping, device, threads, progress)
+    return _lumo.bake(env, size, samples, brdf, target, mips, lut_size, mapping, device, threads, progress,
+                      extract)
 
 
 def render(scene=None, env=None, mode="mc", spp=None, width=None, height=None, seed=0, device="cpu", *,

@@ -30,7 +30,7 @@ class Bake:
         """The DFG table (n, n, 3): scale, bias, diffuse."""
     @property
     def lights(self) -> List[dict]:
-        """Bright sources split out as lights (empty until extraction lands)."""
+        """Bright sources extracted as cap lights: direction, solid_angle, angular_radius_deg, radiance, irradiance."""
     @property
     def stages(self) -> List[Tuple[str, float]]:
         """Seconds per bake stage."""
@@ -51,7 +51,7 @@ def info(env: EnvLike) -> Dict[str, object]:
 
 def bake(env: EnvLike, size: int = 256, samples: Optional[int] = None, brdf: str = "frostbite", target: str = "lumo",
          mips: Optional[int] = None, lut_size: int = 64, mapping: str = "linear", device: str = "cpu",
-         threads: Optional[int] = None, progress: Optional[Progress] = None) -> Bake: ...
+         threads: Optional[int] = None, progress: Optional[Progress] = None, extract: bool = True) -> Bake: ...
 
 def render(scene: Optional[str] = None, env: Optional[EnvLike] = None, mode: str = "mc", spp: Optional[int] = None,
            width: Optional[int] = None, height: Optional[int] = None, seed: int = 0, device: str = "cpu",
