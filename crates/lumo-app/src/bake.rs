@@ -56,6 +56,7 @@ pub struct Request {
     pub max_samples: Option<u32>,
     /// The BRDF model of the DFG table.
     pub brdf: BrdfModel,
+    /// DFG table size; 0: no table (`Baked::dfg` empty).
     pub lut_size: usize,
     /// Face size of the irradiance cube, if one is wanted.
     pub irradiance_size: Option<usize>,
@@ -78,7 +79,7 @@ impl Request {
                 return Err(format!("--irradiance-size {n} outside 1..256"));
             }
         }
-        if !(4..=1024).contains(&self.lut_size) {
+        if self.lut_size != 0 && !(4..=1024).contains(&self.lut_size) {
             return Err(format!("--lut-size {} outside 4..1024", self.lut_size));
         }
         if self.max_samples == Some(0) {
@@ -243,8 +244,17 @@ pub fn run(req: &Request, notes: &Notes, progress: &(dyn Fn(usize) + Sync)) -> R
     if let Some(n) = req.irradiance_size {
         stage(format!("irradiance cube {n}x{n}"));
     }
-    let dfg = pool.install(|| dfg::build(req.lut_size, DFG_SAMPLES, req.brdf.distribution(), req.brdf.shadowing()));
-    stage(format!("DFG {0}x{0}", req.lut_size));
+    // lut_size 0: a target that ships no table (the engine has its own).
+    let dfg = if req.lut_size == 0 {
+        DfgLut {
+            size: 0,
+            data: Vec::new(),
+        }
+    } else {
+        let d = pool.install(|| dfg::build(req.lut_size, DFG_SAMPLES, req.brdf.distribution(), req.brdf.shadowing()));
+        stage(format!("DFG {0}x{0}", req.lut_size));
+        d
+    };
     Ok(Baked {
         specular,
         mapping,

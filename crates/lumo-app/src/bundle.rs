@@ -19,7 +19,7 @@ use lumo_core::bake::sh::Sh9;
 use lumo_core::environment::cube::CubeMap;
 use lumo_core::glam::Vec3;
 use lumo_core::image::Image;
-use lumo_io::ktx2::{self, Ktx2Format};
+use lumo_io::ktx2::{self, Ktx2Encoding};
 use std::path::{Path, PathBuf};
 
 /// `NAME.ktx2` → `NAME{suffix}` beside it.
@@ -65,7 +65,8 @@ pub struct IblBundle<'a> {
     pub irradiance_sh: &'a Sh9,
     pub dfg: &'a DfgLut,
     pub irradiance_cube: Option<&'a CubeMap>,
-    pub format: Ktx2Format,
+    /// Texel format and supercompression of the KTX2 files.
+    pub format: Ktx2Encoding,
     /// Also every face of every mip as an EXR.
     pub faces: bool,
     /// The bright sources extracted from the map (not in `specular` nor
@@ -75,7 +76,37 @@ pub struct IblBundle<'a> {
     pub lights_energy_fraction: f32,
 }
 
-impl IblBundle<'_> {
+impl<'a> IblBundle<'a> {
+    /// The bundle of a finished bake, its cubes in `format`.
+    pub fn of(baked: &'a crate::bake::Baked, format: Ktx2Encoding, faces: bool) -> Self {
+        IblBundle {
+            specular: &baked.specular,
+            mapping: &baked.mapping,
+            irradiance_sh: &baked.irradiance_sh,
+            dfg: &baked.dfg,
+            irradiance_cube: baked.irradiance_cube.as_ref(),
+            format,
+            faces,
+            lights: &baked.lights,
+            lights_energy_fraction: baked.lights_energy_fraction,
+        }
+    }
+
+    /// The files [`Self::write`] writes to `paths` (inspection faces aside).
+    pub fn files(&self, paths: &BundlePaths) -> Vec<PathBuf> {
+        let mut files = vec![
+            paths.specular.clone(),
+            paths.sh.clone(),
+            paths.dfg.clone(),
+            paths.lights.clone(),
+            paths.lights_gltf.clone(),
+        ];
+        if self.irradiance_cube.is_some() {
+            files.push(paths.irradiance.clone());
+        }
+        files
+    }
+
     /// The perceptual roughness of every mip of the chain.
     pub fn mip_roughness(&self) -> Vec<f32> {
         let m = self.specular.mip_count();

@@ -16,13 +16,16 @@
 //!   fallback rule; `--adapter` picks the GPU adapter.
 //! - [`render`]: a render request run on the CPU or the GPU, display bytes
 //!   included; [`bake`] and [`bundle`]: the precomputed-IBL pipeline and the
-//!   files it writes.
+//!   files it writes; [`target`]: the files of each consumer (`--target`
+//!   bevy, gltf, filament, three, cesium); [`batch`]: many maps in one run
+//!   (inputs, shards, skips, the manifest).
 //! - [`output`], [`notes`], [`pool`]: output kinds and writing, one-line
 //!   messages for the front end, the worker-thread pool.
 //! - [`info`]: statistics of an environment map.
 
 pub mod args;
 pub mod bake;
+pub mod batch;
 pub mod bundle;
 pub mod device;
 pub mod environment;
@@ -34,6 +37,7 @@ pub mod plan;
 pub mod pool;
 pub mod render;
 pub mod scene;
+pub mod target;
 
 pub use device::Device;
 pub use notes::Notes;

@@ -8,56 +8,87 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use lumo_app::args::DeviceArgs;
 use lumo_app::bake::{self, MipMapping, Request};
 use lumo_app::bundle::{BundlePaths, IblBundle};
+use lumo_app::target::{self, Target};
 use lumo_app::Notes;
 use lumo_core::brdf::BrdfModel;
-use lumo_io::ktx2::Ktx2Format;
-use std::path::PathBuf;
+use lumo_io::ktx2::{Ktx2Encoding, Ktx2Format};
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 #[derive(Args, Debug)]
 pub struct BakeArgs {
-    /// Environment: an .hdr/.exr equirect, a .ktx2 cube or a built-in (sky, white, axes).
-    pub env: String,
-    /// Output cube map (.ktx2); NAME.sh.json and NAME.dfg.exr are written beside it.
+    /// Environments: .hdr/.exr equirects or .ktx2 cubes, folders of them,
+    /// glob patterns, or (one input) a built-in (sky, white, axes).
+    #[arg(required = true, num_args = 1..)]
+    pub env: Vec<String>,
+    /// Output: NAME.ktx2 (one input, --target lumo: NAME.sh.json, NAME.dfg.exr
+    /// beside it), else a folder, created if missing.
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Cube face size of mip 0 (a power of two).
-    #[arg(long, default_value_t = 256)]
-    pub size: usize,
+    /// Whose files to write: lumo's bundle, or what Bevy, glTF viewers
+    /// (glTF-IBL-Sampler layout), Filament (cmgen layout), three.js or
+    /// Cesium load as they are (docs/targets.md).
+    #[arg(long, value_enum, default_value_t = Target::Lumo)]
+    pub target: Target,
+    /// Cube face size of mip 0 (a power of two; default 256).
+    #[arg(long)]
+    pub size: Option<usize>,
     /// Largest sample count per mip (default: 64 at mip 1, 4× per level, up to 2048).
     #[arg(long)]
     pub samples: Option<u32>,
-    /// Texel format of the cube maps.
-    #[arg(long, value_enum, default_value_t = Ktx2Format::Rgba16Float)]
-    pub format: Ktx2Format,
+    /// Texel format of the KTX2 cube maps (default: the target's; lumo rgba16f, bevy rgb9e5).
+    #[arg(long, value_enum)]
+    pub format: Option<Ktx2Format>,
+    /// Zstandard-supercompress every KTX2 level at this level (1-22; 0: off;
+    /// default: 19 for bevy, off otherwise).
+    #[arg(long)]
+    pub zstd: Option<i32>,
     /// BRDF model of the DFG table.
     #[arg(long, value_enum, default_value_t = BrdfModel::Frostbite)]
     pub brdf: BrdfModel,
-    /// DFG table size.
-    #[arg(long, default_value_t = 64)]
-    pub lut_size: usize,
-    /// Also write every face of every mip as NAME.mM.fF.exr for inspection.
+    /// DFG table size (default: the target's: lumo 64, gltf 128; the targets
+    /// whose engines compute their own skip it).
+    #[arg(long)]
+    pub lut_size: Option<usize>,
+    /// Also write every face of every mip as NAME.mM.fF.exr for inspection (--target lumo).
     #[arg(long)]
     pub faces: bool,
-    /// Number of mips (default: the full chain down to 1²).
+    /// Number of mips (default: the target's; the full chain down to 1²,
+    /// gltf log2(size), filament log2(size) - 3).
     #[arg(long)]
     pub mips: Option<usize>,
     /// Roughness of mip m of M: linear (m/(M-1): lumo, glTF-IBL-Sampler, Bevy)
-    /// or filament (cmgen's m/(M-1) = r(2-r)); written into the KTX2 either way.
-    #[arg(long, value_enum, default_value_t = MipMapping::Linear)]
-    pub mapping: MipMapping,
+    /// or filament (cmgen's m/(M-1) = r(2-r)); default: the target's.
+    #[arg(long, value_enum)]
+    pub mapping: Option<MipMapping>,
     /// Also write NAME.irradiance.ktx2: diffuse irradiance E/pi as a cube map,
-    /// by direct cosine convolution (exact where SH9 rings on a sun).
+    /// by direct cosine convolution (exact where SH9 rings on a sun). The
+    /// bevy and gltf targets always write theirs.
     #[arg(long)]
     pub irradiance_cube: bool,
-    /// Face size of the irradiance cube.
-    #[arg(long, default_value_t = 32)]
-    pub irradiance_size: usize,
-    /// Keep the map's bright sources (a sun, softboxes) in the chain and SH
-    /// instead of extracting them as cap lights into NAME.lights.json and
-    /// NAME.lights.gltf (KHR_lights_punctual).
+    /// Face size of the irradiance cube (default 32; gltf 64).
+    #[arg(long)]
+    pub irradiance_size: Option<usize>,
+    /// Extract the map's bright sources (a sun, softboxes) as cap lights into
+    /// NAME.lights.json and NAME.lights.gltf (KHR_lights_punctual); the
+    /// cubes and SH hold the rest. The default for --target lumo.
+    #[arg(long, conflicts_with = "no_extract")]
+    pub extract: bool,
+    /// Keep the bright sources in the cubes and SH (the default for every
+    /// target but lumo).
     #[arg(long)]
     pub no_extract: bool,
+    /// Bake only the K-th of N deterministic slices of the inputs (K/N), e.g.
+    /// one job of a Slurm array; `lumo merge-manifests` joins their manifests.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// Bake inputs whose outputs exist and are newer than them too.
+    #[arg(long)]
+    pub force: bool,
+    /// Where a batch writes its manifest (default: OUTDIR/lumo-manifest.json,
+    /// or lumo-manifest.K-of-N.json for a shard).
+    #[arg(long)]
+    pub manifest: Option<PathBuf>,
     #[command(flatten)]
     pub device: DeviceArgs,
     /// Print the wall time of every stage (read, resample, SH, each mip, LUT, write).
@@ -74,60 +105,252 @@ fn format_name(f: Ktx2Format) -> &'static str {
         Ktx2Format::Rgba16Float => "rgba16f",
         Ktx2Format::B10G11R11Ufloat => "b10g11r11",
         Ktx2Format::E5B9G9R9Ufloat => "rgb9e5",
+        Ktx2Format::Rgba32Float => "rgba32f",
     }
 }
 
+/// The flags resolved against the target's preset, checked once for
+/// every input of the run.
+pub struct Settings {
+    pub target: Target,
+    pub encoding: Ktx2Encoding,
+    pub extract: bool,
+    /// The request of every input, `source` replaced per input.
+    pub template: Request,
+}
+
+impl Settings {
+    pub fn of(args: &BakeArgs) -> Result<Settings, String> {
+        let t = args.target;
+        let preset = t.preset();
+        let fixed = |flag: &str| format!("--target {}: {flag} is fixed by the consumer", t.name());
+        if args.format.is_some() && preset.fixed_format {
+            return Err(fixed("--format"));
+        }
+        let zstd_level = match args.zstd {
+            None => preset.encoding.zstd_level,
+            Some(0) => None,
+            Some(l) if (1..=22).contains(&l) => {
+                if preset.no_zstd {
+                    return Err(format!(
+                        "--target {}: its loader reads uncompressed KTX files only (no --zstd)",
+                        t.name()
+                    ));
+                }
+                Some(l)
+            }
+            Some(l) => return Err(format!("--zstd {l} outside 0..22")),
+        };
+        let encoding = Ktx2Encoding {
+            format: args.format.unwrap_or(preset.encoding.format),
+            zstd_level,
+        };
+        if args.mapping.is_some() && t == Target::Filament {
+            return Err(fixed("--mapping"));
+        }
+        let lut_size = args.lut_size.unwrap_or(preset.lut_size);
+        if lut_size == 0 && matches!(t, Target::Lumo | Target::Gltf) {
+            return Err(format!("--lut-size 0: --target {} writes the DFG table", t.name()));
+        }
+        let size = args.size.unwrap_or(preset.size);
+        let irradiance_size = match preset.irradiance_size {
+            Some(n) => Some(args.irradiance_size.unwrap_or(n)),
+            None => args.irradiance_cube.then_some(args.irradiance_size.unwrap_or(32)),
+        };
+        if let Some(n) = irradiance_size {
+            if !(1..=256).contains(&n) {
+                return Err(format!("--irradiance-size {n} outside 1..256"));
+            }
+        }
+        let extract = if args.extract {
+            true
+        } else if args.no_extract {
+            false
+        } else {
+            preset.extract
+        };
+        let template = Request {
+            source: lumo_core::scene::EnvSource::Builtin("sky".into()),
+            size,
+            mips: args.mips.or((preset.mips)(size)),
+            mapping: args.mapping.unwrap_or(preset.mapping),
+            max_samples: args.samples,
+            brdf: args.brdf,
+            lut_size,
+            irradiance_size,
+            device: args.device.device,
+            adapter: args.device.adapter.adapter,
+            threads: args.threads,
+            extract,
+        };
+        template.validate()?;
+        Ok(Settings {
+            target: t,
+            encoding,
+            extract,
+            template,
+        })
+    }
+
+    /// What the run was asked (the manifest's `settings`).
+    pub fn json(&self) -> serde_json::Value {
+        let r = &self.template;
+        serde_json::json!({
+            "target": self.target.name(),
+            "size": r.size,
+            "mips": r.validate().ok(),
+            "mapping": format!("{:?}", r.mapping).to_lowercase(),
+            "format": format_name(self.encoding.format),
+            "zstd": self.encoding.zstd_level,
+            "samples": r.max_samples,
+            "brdf": format!("{:?}", r.brdf),
+            "lut_size": r.lut_size,
+            "irradiance_size": r.irradiance_size,
+            "extract": self.extract,
+        })
+    }
+}
+
+/// The environment's name for a single input: its file stem, or the
+/// built-in's name.
+fn source_name(source: &lumo_core::scene::EnvSource) -> String {
+    match source {
+        lumo_core::scene::EnvSource::File(p) => p
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "env".into()),
+        lumo_core::scene::EnvSource::Builtin(n) => n.clone(),
+        lumo_core::scene::EnvSource::Image { name, .. } => name.clone(),
+    }
+}
+
+/// Extensions of files `-o` cannot be (a folder or a .ktx2 is expected):
+/// `-o out.png` is a mistake, not a folder.
+const NOT_FOLDERS: [&str; 11] = [
+    "png", "exr", "hdr", "jpg", "jpeg", "json", "ktx", "gltf", "glb", "txt", "toml",
+];
+
 pub fn run(args: BakeArgs) -> Result<(), String> {
-    if !lumo_io::source::has_extension(&args.output, &["ktx2"]) {
-        return Err(format!("{}: the output must be a .ktx2 file", args.output.display()));
+    if lumo_io::source::has_extension(&args.output, &NOT_FOLDERS) {
+        return Err(format!(
+            "{}: the output must be a .ktx2 file or a folder",
+            args.output.display()
+        ));
     }
-    lumo_app::output::check_folder(&args.output)?;
-    if !(1..=256).contains(&args.irradiance_size) {
-        return Err(format!("--irradiance-size {} outside 1..256", args.irradiance_size));
+    let settings = Settings::of(&args)?;
+    let looks_batch = args.env.len() > 1
+        || args.shard.is_some()
+        || args.manifest.is_some()
+        || args
+            .env
+            .iter()
+            .any(|e| Path::new(e).is_dir() || (!Path::new(e).exists() && e.contains(['*', '?', '['])));
+    if looks_batch {
+        return crate::bake_batch::run(&args, &settings);
     }
+    let source = lumo_io::source::environment(&args.env[0], None)?;
+    if lumo_io::source::has_extension(&args.output, &["ktx2"]) {
+        if settings.target != Target::Lumo {
+            return Err(format!(
+                "{}: --target {} writes several files: give -o a folder",
+                args.output.display(),
+                settings.target.name()
+            ));
+        }
+        lumo_app::output::check_folder(&args.output)?;
+        return run_bundle(&args, &settings, source, &args.output);
+    }
+    let dir = &args.output;
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create the output folder: {e}", dir.display()))?;
+    let name = source_name(&source);
+    if settings.target == Target::Lumo {
+        return run_bundle(&args, &settings, source, &dir.join(format!("{name}.ktx2")));
+    }
+    run_target(&args, &settings, source, dir, &name)
+}
+
+/// One environment for a consumer's target, with a progress bar.
+fn run_target(
+    args: &BakeArgs,
+    settings: &Settings,
+    source: lumo_core::scene::EnvSource,
+    dir: &Path,
+    name: &str,
+) -> Result<(), String> {
+    let (req, _, notes, bar) = start_one(args, settings, source)?;
+    let start = Instant::now();
+    let written = target::bake_and_write(settings.target, &req, settings.encoding, dir, name, &notes, &|n| {
+        bar.inc(n as u64)
+    })?;
+    bar.finish_and_clear();
+    if args.timings {
+        for (stage, t) in &written.stages {
+            eprintln!("lumo: {stage:>20}: {:7.1} ms", t * 1e3);
+        }
+    }
+    let list: Vec<String> = written.files.iter().map(|p| p.display().to_string()).collect();
+    notes.note(format!(
+        "baked {} for {} in {:.2} s: {}",
+        name,
+        settings.target.name(),
+        start.elapsed().as_secs_f64(),
+        list.join(", ")
+    ));
+    if written.lights > 0 {
+        notes.note(format!(
+            "extracted {} bright source(s) holding {:.0} % of the map's energy (the cubes and SH hold the rest)",
+            written.lights,
+            100.0 * written.lights_energy_fraction
+        ));
+    }
+    Ok(())
+}
+
+/// One input's request, its mip count, the notes and the progress bar.
+fn start_one(
+    args: &BakeArgs,
+    settings: &Settings,
+    source: lumo_core::scene::EnvSource,
+) -> Result<(Request, usize, Notes, ProgressBar), String> {
     let req = Request {
-        source: lumo_io::source::environment(&args.env, None)?,
-        size: args.size,
-        mips: args.mips,
-        mapping: args.mapping,
-        max_samples: args.samples,
-        brdf: args.brdf,
-        lut_size: args.lut_size,
-        irradiance_size: args.irradiance_cube.then_some(args.irradiance_size),
-        device: args.device.device,
-        adapter: args.device.adapter.adapter,
-        threads: args.threads,
-        extract: !args.no_extract,
+        source,
+        ..settings.template.clone()
     };
     let mips = req.validate()?;
-    let notes = Notes::stderr(args.quiet);
-    let start = Instant::now();
-    let bar = ProgressBar::with_draw_target(Some(req.texels(mips)), ProgressDrawTarget::hidden());
+    let bar = progress_bar(req.texels(mips), args.quiet);
+    Ok((req, mips, Notes::stderr(args.quiet), bar))
+}
+
+/// The progress bar of one bake (hidden with --quiet).
+fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
+    let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());
     bar.set_style(
         ProgressStyle::with_template("{spinner} baking [{bar:40}] {percent}% {elapsed} (eta {eta})")
             .unwrap_or_else(|_| ProgressStyle::default_bar())
             .progress_chars("=> "),
     );
-    if !args.quiet {
+    if !quiet {
         bar.set_draw_target(ProgressDrawTarget::stderr());
     }
+    bar
+}
+
+/// One environment as lumo's bundle at `output` (NAME.ktx2 and siblings).
+fn run_bundle(
+    args: &BakeArgs,
+    settings: &Settings,
+    source: lumo_core::scene::EnvSource,
+    output: &Path,
+) -> Result<(), String> {
+    let (req, mips, notes, bar) = start_one(args, settings, source)?;
+    let start = Instant::now();
     let baked = bake::run(&req, &notes, &|n| bar.inc(n as u64))?;
     bar.finish_and_clear();
-    let paths = BundlePaths::of(&args.output);
-    let bundle = IblBundle {
-        specular: &baked.specular,
-        mapping: &baked.mapping,
-        irradiance_sh: &baked.irradiance_sh,
-        dfg: &baked.dfg,
-        irradiance_cube: baked.irradiance_cube.as_ref(),
-        format: args.format,
-        faces: args.faces,
-        lights: &baked.lights,
-        lights_energy_fraction: baked.lights_energy_fraction,
-    };
+    let paths = BundlePaths::of(output);
+    let bundle = IblBundle::of(&baked, settings.encoding, args.faces);
     let t_write = Instant::now();
     bundle.write(&paths)?;
-    let mut stages = baked.stages;
+    let mut stages = baked.stages.clone();
     stages.push(("write".into(), t_write.elapsed().as_secs_f64()));
     let secs = start.elapsed().as_secs_f64();
     if args.timings {
@@ -141,9 +364,9 @@ pub fn run(args: BakeArgs) -> Result<(), String> {
         .map_or(0.0, |s| s.1);
     notes.note(format!(
         "baked {} ({}², {mips} mips, {}) + {} + {} in {secs:.2} s (prefilter {t_prefilter:.2} s); mip roughness {}",
-        args.output.display(),
-        args.size,
-        format_name(args.format),
+        output.display(),
+        req.size,
+        format_name(settings.encoding.format),
         paths.sh.display(),
         paths.dfg.display(),
         bundle

@@ -5,6 +5,7 @@
 //! in lumo-app.
 
 mod bake;
+mod bake_batch;
 mod bake_check;
 mod bench;
 mod bench_gpu;
@@ -66,6 +67,8 @@ enum Command {
     Info(info::InfoArgs),
     /// Bake precomputed IBL: prefiltered GGX cube (KTX2), SH irradiance (JSON), DFG table (EXR).
     Bake(bake::BakeArgs),
+    /// Merge the manifests of a sharded batch (`lumo bake --shard K/N`) into the one a single run writes.
+    MergeManifests(bake_batch::MergeArgs),
     /// Error of each mip of a prefiltered chain (KTX2 or cmgen faces) against its filter's ground truth.
     BakeCheck(bake_check::BakeCheckArgs),
     /// Benchmark the CPU renderer.
@@ -108,6 +111,7 @@ fn main() -> ExitCode {
         Command::Info(a) => info::run(a),
         Command::Bake(a) => bake::run(a),
         Command::BakeCheck(a) => bake_check::run(a),
+        Command::MergeManifests(a) => bake_batch::merge(a),
         Command::Bench(a) => bench::run(a),
         Command::Compare(a) => compare::run(a),
         Command::View(a) => view::run(a),

@@ -3,7 +3,7 @@
 //! back. Every error names the file and the problem in one line.
 //!
 //! One module per format (`exr` with its DWA decoder `exr_dwa`, `hdr`,
-//! `png`, `ktx2`, `sh_json`, `scene`, `faces`, `gltf` models), plus what they share:
+//! `png`, `ktx1` (Filament), `ktx2`, `sh_json`, `scene`, `faces`, `gltf` models), plus what they share:
 //! `error` (the one error type), `atomic` (writing without partial files),
 //! `image_file` (a linear image by extension) and `source` (what a name
 //! means: the one rule for environment and scene names).
@@ -16,6 +16,7 @@ pub mod faces;
 pub mod gltf;
 pub mod hdr;
 pub mod image_file;
+pub mod ktx1;
 pub mod ktx2;
 pub mod lights_json;
 pub mod png;

@@ -10,13 +10,14 @@ use half::f16;
 use lumo_core::environment::cube::{CubeLevel, CubeMap};
 use lumo_io::ktx2::{
     decode_ktx2_cube, encode_ktx2_cube, pack_b10g11r11, pack_e5b9g9r9, read_ktx2_cube, unpack_b10g11r11,
-    unpack_e5b9g9r9, write_ktx2_cube, Ktx2Format, RGB9E5_MAX,
+    unpack_e5b9g9r9, write_ktx2_cube, Ktx2Encoding, Ktx2Format, DEFAULT_ZSTD_LEVEL, RGB9E5_MAX,
 };
 
-const ALL: [Ktx2Format; 3] = [
+const ALL: [Ktx2Format; 4] = [
     Ktx2Format::Rgba16Float,
     Ktx2Format::B10G11R11Ufloat,
     Ktx2Format::E5B9G9R9Ufloat,
+    Ktx2Format::Rgba32Float,
 ];
 
 fn p() -> &'static Path {
@@ -80,6 +81,8 @@ fn tolerance(format: Ktx2Format, v: Vec3, c: usize) -> f32 {
         }
         // 9-bit mantissas relative to the largest channel; step ≥ 2^-24.
         Ktx2Format::E5B9G9R9Ufloat => (v.max_element() * 2f32.powi(-9)).max(2f32.powi(-25)) * slack,
+        // Stored as it is.
+        Ktx2Format::Rgba32Float => 0.0,
     }
 }
 
@@ -197,7 +200,11 @@ fn ktx2_crate_parses_our_files() {
         // Levels: sizes, smallest mip stored first, aligned, data matching.
         let levels: Vec<_> = reader.levels().collect();
         assert_eq!(levels.len(), 4);
-        let align = if format == Ktx2Format::Rgba16Float { 8 } else { 4 };
+        let align = match format {
+            Ktx2Format::Rgba16Float => 8,
+            Ktx2Format::Rgba32Float => 16,
+            _ => 4,
+        };
         let mut prev_offset = usize::MAX;
         for (i, level) in levels.iter().enumerate() {
             let n = 8 >> i;
@@ -496,10 +503,13 @@ fn non_cube_and_supercompressed_files_are_named() {
     };
     let e = patched(36, 1);
     assert!(e.contains("not a cube map") && e.contains("faceCount is 1"), "{e}");
-    for (scheme, name) in [(1, "BasisLZ"), (2, "Zstandard"), (3, "ZLIB")] {
+    for (scheme, name) in [(1, "BasisLZ"), (3, "ZLIB"), (7, "unknown")] {
         let e = patched(44, scheme);
         assert!(e.contains("supercompression") && e.contains(name), "{e}");
     }
+    // Raw levels declared Zstandard: the first level read is not a frame.
+    let e = patched(44, 2);
+    assert!(e.contains("not a valid Zstandard frame"), "{e}");
     let e = patched(12, 37); // R8G8B8A8_UNORM
     assert!(e.contains("unsupported KTX2 vkFormat 37"), "{e}");
     let e = patched(32, 4);
@@ -541,4 +551,110 @@ fn write_and_read_files() {
     let e = write_ktx2_cube(&dir.join("no/such/dir.ktx2"), &cube, Ktx2Format::Rgba16Float, &[]).unwrap_err();
     assert!(e.to_string().contains("does not exist"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Zstandard supercompression (scheme 2): every format round-trips to the
+/// same texels as the uncompressed file; the `ktx2` crate reads the header
+/// and levels, and libzstd inflates each level to exactly the uncompressed
+/// file's bytes; levels are unaligned and smallest first.
+#[test]
+fn zstd_supercompressed_files_round_trip_and_parse() {
+    let cube = test_cube();
+    for format in ALL {
+        let plain = encode_ktx2_cube(&cube, format, &[]).unwrap();
+        let enc = Ktx2Encoding {
+            format,
+            zstd_level: Some(DEFAULT_ZSTD_LEVEL),
+        };
+        let packed = encode_ktx2_cube(&cube, enc, &[("lumo.k", "v")]).unwrap();
+        let (a, _) = decode_ktx2_cube(&plain, p()).unwrap();
+        let (b, meta) = decode_ktx2_cube(&packed, p()).unwrap();
+        assert!(meta.contains(&("lumo.k".into(), "v".into())));
+        for (la, lb) in a.levels.iter().zip(&b.levels) {
+            assert_eq!(la.faces, lb.faces, "{format:?}: zstd changed texels");
+        }
+        let plain_r = ktx2::Reader::new(&plain[..]).unwrap();
+        let r = ktx2::Reader::new(&packed[..]).unwrap_or_else(|e| panic!("{format:?}: {e}"));
+        assert_eq!(
+            r.header().supercompression_scheme,
+            Some(ktx2::SupercompressionScheme::Zstandard)
+        );
+        assert_eq!(r.header().format.map(|f| f.value()), Some(format.vk_format()));
+        assert_eq!(r.basic_dfd(), plain_r.basic_dfd(), "{format:?}: the DFD differs");
+        let mut prev = usize::MAX;
+        for (i, (lz, lp)) in r.levels().zip(plain_r.levels()).enumerate() {
+            assert_eq!(lz.uncompressed_byte_length, lp.data.len() as u64, "{format:?} mip {i}");
+            let inflated = zstd::bulk::decompress(lz.data, lp.data.len()).unwrap();
+            assert_eq!(inflated, lp.data, "{format:?} mip {i}");
+            let offset = lz.data.as_ptr() as usize - packed.as_ptr() as usize;
+            assert!(offset < prev, "mip {i} not stored before the larger ones");
+            prev = offset;
+        }
+    }
+}
+
+#[test]
+fn zstd_shrinks_smooth_maps() {
+    // A smooth gradient (what prefiltered mips are): rgb9e5 + zstd at
+    // least 3x smaller than rgb9e5 alone.
+    let n = 32;
+    let faces = std::array::from_fn(|f| {
+        (0..n * n)
+            .map(|i| Vec3::new(1.0 + f as f32, (i % n) as f32 / n as f32, 0.5))
+            .collect::<Vec<_>>()
+    });
+    let cube = CubeMap::with_mips(CubeLevel::new(n, faces));
+    let plain = encode_ktx2_cube(&cube, Ktx2Format::E5B9G9R9Ufloat, &[]).unwrap();
+    let enc = Ktx2Encoding {
+        format: Ktx2Format::E5B9G9R9Ufloat,
+        zstd_level: Some(DEFAULT_ZSTD_LEVEL),
+    };
+    let packed = encode_ktx2_cube(&cube, enc, &[]).unwrap();
+    assert!(
+        packed.len() * 3 < plain.len(),
+        "{} vs {} bytes",
+        packed.len(),
+        plain.len()
+    );
+}
+
+/// Corrupt Zstandard input: a frame that inflates to more than the level's
+/// size (a bomb), a truncated frame, a declared size that does not match
+/// the dimensions — each an error line, no panic, no large allocation.
+#[test]
+fn corrupt_zstd_levels_fail_without_panic() {
+    let level = CubeMap {
+        levels: vec![CubeLevel::new(2, std::array::from_fn(|_| vec![Vec3::ONE; 4]))],
+    };
+    let enc = Ktx2Encoding {
+        format: Ktx2Format::E5B9G9R9Ufloat,
+        zstd_level: Some(3),
+    };
+    let good = encode_ktx2_cube(&level, enc, &[]).unwrap();
+    let r = ktx2::Reader::new(&good[..]).unwrap();
+    let l0 = r.levels().next().unwrap();
+    let off = l0.data.as_ptr() as usize - good.as_ptr() as usize;
+    let len = l0.data.len();
+    // Replace the level by a frame of 1 MiB of zeros, same declared size.
+    let bomb = zstd::bulk::compress(&vec![0u8; 1 << 20], 3).unwrap();
+    let mut b = good[..off].to_vec();
+    b.extend_from_slice(&bomb);
+    let index = 80; // level 0's entry: byteOffset, byteLength, uncompressedByteLength
+    b[index + 8..index + 16].copy_from_slice(&(bomb.len() as u64).to_le_bytes());
+    let e = decode_ktx2_cube(&b, p()).unwrap_err().to_string();
+    assert!(e.contains("mip 0") && e.contains("Zstandard"), "{e}");
+    // Truncated frame.
+    let mut t = good.clone();
+    t[index + 8..index + 16].copy_from_slice(&((len - 3) as u64).to_le_bytes());
+    let e = decode_ktx2_cube(&t, p()).unwrap_err().to_string();
+    assert!(e.contains("mip 0"), "{e}");
+    // Declared uncompressed size off by one texel.
+    let mut d = good.clone();
+    d[index + 16..index + 24].copy_from_slice(&(6 * 4 * 4 - 4u64).to_le_bytes());
+    let e = decode_ktx2_cube(&d, p()).unwrap_err().to_string();
+    assert!(e.contains("expected 96"), "{e}");
+    // Cut anywhere: an error, never a panic.
+    for cut in 0..good.len() {
+        assert!(decode_ktx2_cube(&good[..cut], p()).is_err());
+    }
 }

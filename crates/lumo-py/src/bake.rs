@@ -96,17 +96,7 @@ impl Bake {
         }
         lumo_app::output::check_folder(&out).or_lumo()?;
         let b = &self.baked;
-        let bundle = IblBundle {
-            specular: &b.specular,
-            mapping: &b.mapping,
-            irradiance_sh: &b.irradiance_sh,
-            dfg: &b.dfg,
-            irradiance_cube: b.irradiance_cube.as_ref(),
-            format,
-            faces,
-            lights: &b.lights,
-            lights_energy_fraction: b.lights_energy_fraction,
-        };
+        let bundle = IblBundle::of(b, format.into(), faces);
         py.allow_threads(|| bundle.write(&BundlePaths::of(&out))).or_lumo()?;
         Ok(out)
     }

@@ -183,11 +183,59 @@ impl Sh9 {
             coeffs: std::array::from_fn(|i| self.coeffs[i] * (A_HAT[BAND[i]] * std::f32::consts::FRAC_1_PI)),
         }
     }
+
+    /// The nine "pre-scaled" numbers Filament (`IndirectLight::irradiance`,
+    /// cmgen's `sh.txt`) and Cesium (`sphericalHarmonicCoefficients`) take:
+    /// the coefficients c of the polynomial
+    /// E(n)/π = c0 + c1 y + c2 z + c3 x + c4 xy + c5 yz + c6 (3z² − 1) +
+    /// c7 xz + c8 (x² − y²), i.e. c_i = (Â_l/π) L_lm · Y-constant_i — the
+    /// constants 0.282095, 0.325735 (×3), 0.273137 (×2), 0.078848,
+    /// 0.273137, 0.136569 of Filament's IndirectLight.h table. Filament's
+    /// signed (Condon–Shortley) basis and its signed A cancel, so these are
+    /// lumo's unsigned-basis coefficients times positive factors.
+    pub fn prescaled_irradiance_over_pi(&self) -> [Vec3; 9] {
+        let e = self.irradiance_over_pi();
+        let k = basis_constants();
+        std::array::from_fn(|i| e.coeffs[i] * k[i])
+    }
+}
+
+/// The constant of each basis function of [`basis`] (its value without the
+/// monomial).
+fn basis_constants() -> [f32; 9] {
+    [Y00, Y1, Y1, Y1, Y2_OFF, Y2_OFF, Y20, Y2_OFF, Y22]
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn prescaled_coefficients_are_the_irradiance_polynomial() {
+        // Any Sh9: the polynomial in the pre-scaled numbers is E/π.
+        let sh = Sh9 {
+            coeffs: std::array::from_fn(|i| Vec3::new(1.0 + i as f32, 0.5 - 0.1 * i as f32, (i as f32).sin())),
+        };
+        let c = sh.prescaled_irradiance_over_pi();
+        assert!((c[1].x / sh.coeffs[1].x - 0.325_735).abs() < 1e-5);
+        assert!((c[6].x / sh.coeffs[6].x - 0.078_848).abs() < 1e-5);
+        for i in 0..50 {
+            let t = i as f32 * 0.7;
+            let n = Vec3::new(t.sin() * t.cos(), t.cos(), (1.3 * t).sin()).normalize();
+            let (x, y, z) = (n.x, n.y, n.z);
+            let poly = c[0]
+                + c[1] * y
+                + c[2] * z
+                + c[3] * x
+                + c[4] * x * y
+                + c[5] * y * z
+                + c[6] * (3.0 * z * z - 1.0)
+                + c[7] * x * z
+                + c[8] * (x * x - y * y);
+            let e = sh.irradiance(n) / PI;
+            assert!((poly - e).abs().max_element() < 1e-4, "{n}: {poly} vs {e}");
+        }
+    }
 
     #[test]
     fn a_cap_projects_as_its_texels() {

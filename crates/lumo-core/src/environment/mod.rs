@@ -14,6 +14,7 @@ pub mod cube;
 pub mod equirect;
 pub mod extract;
 pub mod importance;
+pub mod reorient;
 pub mod sun;
 
 use crate::image::Image;

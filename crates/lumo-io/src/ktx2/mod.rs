@@ -1,23 +1,27 @@
 //! KTX 2.0 cube maps (Khronos KTX File Format Specification 2.0).
 //!
-//! Writing: a cube map with all its mip levels, no supercompression, in one
-//! of three formats ([`Ktx2Format`]); the file carries the identifier, the
+//! Writing: a cube map with all its mip levels, in one of four formats
+//! ([`Ktx2Format`]), stored as they are or Zstandard-supercompressed level
+//! by level ([`Ktx2Encoding`]; scheme 2, levels then unaligned as the
+//! specification asks); the file carries the identifier, the
 //! header (pixelDepth 0, layerCount 0, faceCount 6, levelCount = mips), the
 //! level index, a Basic Data Format Descriptor matching the Khronos
 //! `dfdutils` descriptor of the format (linear transfer, BT.709 primaries,
 //! RGBSDA model), and key/value data: `KTXwriter` = `lumo VERSION` plus the
 //! caller's pairs, sorted by key as the specification requires. Level data
 //! is laid out smallest mip first, each level aligned to
-//! lcm(texel size, 4) bytes; within a level the six faces follow each
+//! lcm(texel size, 4) bytes (1 when supercompressed); within a level the six faces follow each
 //! other in the order +X −X +Y −Y +Z −Z, rows top (t = 0) first.
 //!
-//! Reading: non-array (layerCount 0 or 1), non-3-D cube maps without
-//! supercompression in RGBA16F, RGB16F, RGBA32F, RGB32F, B10G11R11 or
-//! E5B9G9R9 — lumo's own files and those of other tools (glTF-IBL-Sampler
+//! Reading: non-array (layerCount 0 or 1), non-3-D cube maps, stored as
+//! they are or Zstandard-supercompressed (each level inflated into a
+//! buffer of exactly the size its dimensions give, never more), in
+//! RGBA16F, RGB16F, RGBA32F, RGB32F, B10G11R11 or E5B9G9R9 — lumo's own files and those of other tools (glTF-IBL-Sampler
 //! writes RGBA16F/RGBA32F). Every offset and length is checked against the
 //! file size before use, so a truncated or corrupt file is an [`IoError`],
 //! never a panic, and nothing is allocated beyond a small multiple of the
-//! file size. Alpha is ignored; NaN, ±Inf and negative channels read as 0.
+//! file size (of a supercompressed file: beyond what its dimensions, held
+//! to lumo's image limits, give). Alpha is ignored; NaN, ±Inf and negative channels read as 0.
 //! The levels stored are returned as they are (a file with fewer than the
 //! full chain gives a [`CubeMap`] with fewer levels).
 //!
@@ -106,6 +110,10 @@ pub enum Ktx2Format {
     /// VK_FORMAT_E5B9G9R9_UFLOAT_PACK32 (123): shared-exponent RGB.
     #[cfg_attr(feature = "clap", value(name = "rgb9e5"))]
     E5B9G9R9Ufloat,
+    /// VK_FORMAT_R32G32B32A32_SFLOAT (109): full floats, alpha 1 (lossless
+    /// apart from the clamp of negatives and NaN to 0).
+    #[cfg_attr(feature = "clap", value(name = "rgba32f"))]
+    Rgba32Float,
 }
 
 impl Ktx2Format {
@@ -115,6 +123,7 @@ impl Ktx2Format {
             Ktx2Format::Rgba16Float => VK_FORMAT_R16G16B16A16_SFLOAT,
             Ktx2Format::B10G11R11Ufloat => VK_FORMAT_B10G11R11_UFLOAT_PACK32,
             Ktx2Format::E5B9G9R9Ufloat => VK_FORMAT_E5B9G9R9_UFLOAT_PACK32,
+            Ktx2Format::Rgba32Float => VK_FORMAT_R32G32B32A32_SFLOAT,
         }
     }
 
@@ -123,6 +132,7 @@ impl Ktx2Format {
         match self {
             Ktx2Format::Rgba16Float => 8,
             Ktx2Format::B10G11R11Ufloat | Ktx2Format::E5B9G9R9Ufloat => 4,
+            Ktx2Format::Rgba32Float => 16,
         }
     }
 
@@ -130,7 +140,47 @@ impl Ktx2Format {
     pub fn type_size(self) -> u32 {
         match self {
             Ktx2Format::Rgba16Float => 2,
-            Ktx2Format::B10G11R11Ufloat | Ktx2Format::E5B9G9R9Ufloat => 4,
+            Ktx2Format::B10G11R11Ufloat | Ktx2Format::E5B9G9R9Ufloat | Ktx2Format::Rgba32Float => 4,
+        }
+    }
+
+    /// The Vulkan name of the format.
+    pub fn vk_name(self) -> &'static str {
+        match self {
+            Ktx2Format::Rgba16Float => "R16G16B16A16_SFLOAT",
+            Ktx2Format::B10G11R11Ufloat => "B10G11R11_UFLOAT_PACK32",
+            Ktx2Format::E5B9G9R9Ufloat => "E5B9G9R9_UFLOAT_PACK32",
+            Ktx2Format::Rgba32Float => "R32G32B32A32_SFLOAT",
+        }
+    }
+}
+
+/// Supercompression scheme 2 of the specification: each mip level's bytes
+/// compressed as one Zstandard frame (what Bevy's `*_zstd.ktx2` assets and
+/// `ktx create --zstd` use).
+pub const SUPERCOMPRESSION_ZSTD: u32 = 2;
+
+/// Zstandard level lumo writes by default: 3, zstd's own default. On a
+/// 256² rgb9e5 chain of a 1024×512 map (sunrise) it stores 1.71 MB of
+/// 2.10 MB in 0.07 s; level 19 stores 1.57 MB but takes 0.6 s more per
+/// map, which a batch of a hundred maps pays a hundred times (`--zstd 19`
+/// when the files matter more than the time). Prefiltered floats compress
+/// little: their low mantissa bits are noise.
+pub const DEFAULT_ZSTD_LEVEL: i32 = 3;
+
+/// How the texels of a KTX2 file are stored: the texel format, and the
+/// Zstandard level of the supercompression (`None`: stored as they are).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct Ktx2Encoding {
+    pub format: Ktx2Format,
+    pub zstd_level: Option<i32>,
+}
+
+impl From<Ktx2Format> for Ktx2Encoding {
+    fn from(format: Ktx2Format) -> Self {
+        Ktx2Encoding {
+            format,
+            zstd_level: None,
         }
     }
 }

@@ -1,5 +1,5 @@
 //! The KTX2 container reader: the header's checks (cube, not array, not
-//! 3-D, no supercompression, a readable format), the key/value data, and
+//! 3-D, stored as is or Zstandard, a readable format), the key/value data, and
 //! each level's faces, every offset and length checked against the file
 //! size first so that a corrupt file is an error line, never a panic.
 
@@ -11,7 +11,7 @@ use lumo_core::environment::cube::{CubeLevel, CubeMap};
 
 use super::packed::{unpack_b10g11r11, unpack_e5b9g9r9};
 use super::{
-    align_up, full_chain_levels, mip_size, HEADER_LEN, KTX2_IDENTIFIER, LEVEL_INDEX_ENTRY_LEN,
+    align_up, full_chain_levels, mip_size, HEADER_LEN, KTX2_IDENTIFIER, LEVEL_INDEX_ENTRY_LEN, SUPERCOMPRESSION_ZSTD,
     VK_FORMAT_B10G11R11_UFLOAT_PACK32, VK_FORMAT_E5B9G9R9_UFLOAT_PACK32, VK_FORMAT_R16G16B16A16_SFLOAT,
     VK_FORMAT_R16G16B16_SFLOAT, VK_FORMAT_R32G32B32A32_SFLOAT, VK_FORMAT_R32G32B32_SFLOAT,
 };
@@ -111,9 +111,9 @@ fn decode(b: &[u8]) -> Result<(CubeMap, Vec<(String, String)>), String> {
     let scheme = u32_at(b, 44);
     let (kvd_offset, kvd_len) = (u32_at(b, 56) as u64, u32_at(b, 60) as u64);
 
-    if scheme != 0 {
+    if scheme != 0 && scheme != SUPERCOMPRESSION_ZSTD {
         return Err(format!(
-            "KTX2 supercompression scheme {scheme} ({}) is not supported (only uncompressed files)",
+            "KTX2 supercompression scheme {scheme} ({}) is not supported (only uncompressed or Zstandard files)",
             supercompression_name(scheme)
         ));
     }
@@ -184,15 +184,32 @@ fn decode(b: &[u8]) -> Result<(CubeMap, Vec<(String, String)>), String> {
     let mut cube_levels = Vec::with_capacity(levels);
     for i in 0..levels {
         let e = HEADER_LEN + LEVEL_INDEX_ENTRY_LEN * i;
-        let (offset, len) = (u64_at(b, e), u64_at(b, e + 8));
+        let (offset, len, unpacked_len) = (u64_at(b, e), u64_at(b, e + 8), u64_at(b, e + 16));
         let n = mip_size(size, i);
         let expected = 6 * (n * n) as u64 * texel as u64;
-        if len != expected {
+        let stored_len = if scheme == 0 { len } else { unpacked_len };
+        if stored_len != expected {
             return Err(format!(
-                "corrupt KTX2: mip {i} holds {len} bytes, expected {expected} for six {n}x{n} {format_name} faces"
+                "corrupt KTX2: mip {i} holds {stored_len} bytes, expected {expected} for six {n}x{n} {format_name} faces"
             ));
         }
-        let data = &b[section(&format!("mip {i}"), offset, len, b.len())?];
+        let stored = &b[section(&format!("mip {i}"), offset, len, b.len())?];
+        let inflated;
+        let data = if scheme == 0 {
+            stored
+        } else {
+            // The output buffer is exactly the level's size: a frame that
+            // inflates to more (a zip bomb) is an error, not an allocation.
+            inflated = zstd::bulk::decompress(stored, expected as usize)
+                .map_err(|e| format!("corrupt KTX2: mip {i} is not a valid Zstandard frame ({e})"))?;
+            if inflated.len() as u64 != expected {
+                return Err(format!(
+                    "corrupt KTX2: mip {i} inflates to {} bytes, expected {expected}",
+                    inflated.len()
+                ));
+            }
+            &inflated[..]
+        };
         let faces: [Vec<Vec3>; 6] = std::array::from_fn(|f| {
             data[f * n * n * texel..(f + 1) * n * n * texel]
                 .chunks_exact(texel)

@@ -10,7 +10,10 @@ use glam::Vec3;
 use lumo_core::environment::cube::CubeMap;
 
 use super::packed::{f32_to_half_saturating, pack_b10g11r11, pack_e5b9g9r9};
-use super::{align_up, full_chain_levels, mip_size, Ktx2Format, HEADER_LEN, KTX2_IDENTIFIER, LEVEL_INDEX_ENTRY_LEN};
+use super::{
+    align_up, full_chain_levels, mip_size, Ktx2Encoding, Ktx2Format, HEADER_LEN, KTX2_IDENTIFIER,
+    LEVEL_INDEX_ENTRY_LEN, SUPERCOMPRESSION_ZSTD,
+};
 use crate::atomic::write_atomic;
 use crate::error::{check_dimensions, IoError};
 
@@ -25,6 +28,13 @@ impl Ktx2Format {
             }
             Ktx2Format::B10G11R11Ufloat => out.extend_from_slice(&pack_b10g11r11(v).to_le_bytes()),
             Ktx2Format::E5B9G9R9Ufloat => out.extend_from_slice(&pack_e5b9g9r9(v).to_le_bytes()),
+            Ktx2Format::Rgba32Float => {
+                for c in [v.x, v.y, v.z, 1.0] {
+                    // The other formats' clamp: negatives and NaN → 0.
+                    let c = if c > 0.0 { c } else { 0.0 };
+                    out.extend_from_slice(&c.to_le_bytes());
+                }
+            }
         }
     }
 
@@ -37,19 +47,22 @@ impl Ktx2Format {
         const EXPONENT: u8 = 0x20;
         let (r, g, b, a) = (0u8, 1u8, 2u8, 15u8);
         let samples: Vec<(u16, u8, u8, u32, u32)> = match self {
-            Ktx2Format::Rgba16Float => [r, g, b, a]
-                .iter()
-                .enumerate()
-                .map(|(i, &c)| {
-                    (
-                        16 * i as u16,
-                        16,
-                        c | FLOAT | SIGNED,
-                        (-1.0f32).to_bits(),
-                        1.0f32.to_bits(),
-                    )
-                })
-                .collect(),
+            Ktx2Format::Rgba16Float | Ktx2Format::Rgba32Float => {
+                let bits = 8 * self.type_size() as u16;
+                [r, g, b, a]
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &c)| {
+                        (
+                            bits * i as u16,
+                            bits as u8,
+                            c | FLOAT | SIGNED,
+                            (-1.0f32).to_bits(),
+                            1.0f32.to_bits(),
+                        )
+                    })
+                    .collect()
+            }
             Ktx2Format::B10G11R11Ufloat => vec![
                 (0, 11, r | FLOAT, 0, 1.0f32.to_bits()),
                 (11, 11, g | FLOAT, 0, 1.0f32.to_bits()),
@@ -172,17 +185,47 @@ fn key_value_data(metadata: &[(&str, &str)]) -> Result<Vec<u8>, String> {
     Ok(out)
 }
 
-/// Encode `cube` (all its levels) as a KTX2 cube map in `format`, with
-/// `KTXwriter` and `metadata` as key/value data. Keys must be non-empty,
-/// unique, free of NUL and must not start with the reserved `KTX`/`ktx`.
-pub fn encode_ktx2_cube(cube: &CubeMap, format: Ktx2Format, metadata: &[(&str, &str)]) -> Result<Vec<u8>, IoError> {
-    check_cube(cube).map_err(|m| IoError::without_path(format!("cannot encode KTX2: {m}")))?;
-    let kvd = key_value_data(metadata).map_err(|m| IoError::without_path(format!("cannot encode KTX2: {m}")))?;
+/// Encode `cube` (all its levels) as a KTX2 cube map in `encoding` (a
+/// [`Ktx2Format`] alone: stored as it is), with `KTXwriter` and
+/// `metadata` as key/value data. Keys must be non-empty, unique, free of
+/// NUL and must not start with the reserved `KTX`/`ktx`.
+pub fn encode_ktx2_cube(
+    cube: &CubeMap,
+    encoding: impl Into<Ktx2Encoding>,
+    metadata: &[(&str, &str)],
+) -> Result<Vec<u8>, IoError> {
+    let Ktx2Encoding { format, zstd_level } = encoding.into();
+    let fail = |m: String| IoError::without_path(format!("cannot encode KTX2: {m}"));
+    check_cube(cube).map_err(fail)?;
+    let kvd = key_value_data(metadata).map_err(fail)?;
     let dfd_block = format.dfd_block();
     let levels = cube.levels.len();
     let size = cube.size();
     let texel = format.texel_bytes();
-    let level_align = texel / gcd(texel, 4) * 4; // lcm(texel size, 4)
+    // The specification's levelAlignment: lcm(texel size, 4), or 1 when the
+    // levels are supercompressed.
+    let level_align = if zstd_level.is_some() {
+        1
+    } else {
+        texel / gcd(texel, 4) * 4
+    };
+
+    // Every level's bytes, compressed where asked.
+    let mut data: Vec<(Vec<u8>, usize)> = Vec::with_capacity(levels);
+    for level in &cube.levels {
+        let mut raw = Vec::with_capacity(6 * level.size * level.size * texel);
+        for face in &level.faces {
+            for &v in face {
+                format.encode_texel(v, &mut raw);
+            }
+        }
+        let uncompressed = raw.len();
+        let stored = match zstd_level {
+            None => raw,
+            Some(l) => zstd::bulk::compress(&raw, l).map_err(|e| fail(format!("Zstandard: {e}")))?,
+        };
+        data.push((stored, uncompressed));
+    }
 
     let dfd_offset = HEADER_LEN + LEVEL_INDEX_ENTRY_LEN * levels;
     let dfd_len = 4 + dfd_block.len();
@@ -193,17 +236,17 @@ pub fn encode_ktx2_cube(cube: &CubeMap, format: Ktx2Format, metadata: &[(&str, &
     for i in (0..levels).rev() {
         pos = align_up(pos, level_align);
         offsets[i] = pos;
-        let n = cube.levels[i].size;
-        pos += 6 * n * n * texel;
+        pos += data[i].0.len();
     }
     let total = pos;
     if u32::try_from(kvd_offset + kvd.len()).is_err() {
-        return Err(IoError::without_path("cannot encode KTX2: metadata too large"));
+        return Err(fail("metadata too large".into()));
     }
 
     let mut out = Vec::with_capacity(total);
     out.extend_from_slice(&KTX2_IDENTIFIER);
     let kvd_offset_field = if kvd.is_empty() { 0 } else { kvd_offset };
+    let scheme = if zstd_level.is_some() { SUPERCOMPRESSION_ZSTD } else { 0 };
     for word in [
         format.vk_format(),
         format.type_size(),
@@ -213,7 +256,7 @@ pub fn encode_ktx2_cube(cube: &CubeMap, format: Ktx2Format, metadata: &[(&str, &
         0,           // layerCount
         6,           // faceCount
         levels as u32,
-        0, // supercompressionScheme
+        scheme,
         dfd_offset as u32,
         dfd_len as u32,
         kvd_offset_field as u32,
@@ -223,22 +266,17 @@ pub fn encode_ktx2_cube(cube: &CubeMap, format: Ktx2Format, metadata: &[(&str, &
     }
     out.extend_from_slice(&0u64.to_le_bytes()); // sgdByteOffset
     out.extend_from_slice(&0u64.to_le_bytes()); // sgdByteLength
-    for (i, level) in cube.levels.iter().enumerate() {
-        let len = (6 * level.size * level.size * texel) as u64;
+    for (i, (stored, uncompressed)) in data.iter().enumerate() {
         out.extend_from_slice(&(offsets[i] as u64).to_le_bytes());
-        out.extend_from_slice(&len.to_le_bytes());
-        out.extend_from_slice(&len.to_le_bytes()); // uncompressedByteLength
+        out.extend_from_slice(&(stored.len() as u64).to_le_bytes());
+        out.extend_from_slice(&(*uncompressed as u64).to_le_bytes());
     }
     out.extend_from_slice(&(dfd_len as u32).to_le_bytes());
     out.extend_from_slice(&dfd_block);
     out.extend_from_slice(&kvd);
     for i in (0..levels).rev() {
         out.resize(offsets[i], 0);
-        for face in &cube.levels[i].faces {
-            for &v in face {
-                format.encode_texel(v, &mut out);
-            }
-        }
+        out.extend_from_slice(&data[i].0);
     }
     debug_assert_eq!(out.len(), total);
     Ok(out)
@@ -248,9 +286,9 @@ pub fn encode_ktx2_cube(cube: &CubeMap, format: Ktx2Format, metadata: &[(&str, &
 pub fn write_ktx2_cube(
     path: &Path,
     cube: &CubeMap,
-    format: Ktx2Format,
+    encoding: impl Into<Ktx2Encoding>,
     metadata: &[(&str, &str)],
 ) -> Result<(), IoError> {
-    let bytes = encode_ktx2_cube(cube, format, metadata).map_err(|e| e.with_path(path))?;
+    let bytes = encode_ktx2_cube(cube, encoding, metadata).map_err(|e| e.with_path(path))?;
     write_atomic(path, &bytes)
 }
