@@ -54,7 +54,7 @@ pub fn expand(inputs: &[String]) -> Result<Vec<Input>, String> {
                 }
             }
             if paths.len() == before {
-                return Err(format!("{text}: the pattern matches no .hdr, .exr or .ktx2 file"));
+                return Err(format!("{text}: the pattern matches no .hdr, .exr, .ktx2 or .ktx file"));
             }
         } else {
             return Err(format!("{}: no such file or folder", p.display()));

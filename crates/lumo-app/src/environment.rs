@@ -41,7 +41,7 @@ pub fn bad_texels_message(source: &EnvSource, bad: usize) -> String {
 /// whole map even when its extraction took the bright sources out of the
 /// other mips (see [`read_lights`]).
 pub fn read_cube(path: &Path) -> Result<CubeMap, String> {
-    let (cube, _) = lumo_io::ktx2::read_ktx2_cube(path).map_err(|e| e.to_string())?;
+    let (cube, _) = lumo_io::image_file::read_cube_file(path).map_err(|e| e.to_string())?;
     if cube.levels.is_empty() {
         return Err(format!("{}: the cube map has no levels", path.display()));
     }
@@ -84,7 +84,7 @@ pub fn load_image(source: &EnvSource) -> Result<(Image, usize), String> {
             }
             if !source::is_environment_file(path) {
                 return Err(format!(
-                    "{}: not an environment map (expected .hdr, .exr or .ktx2)",
+                    "{}: not an environment map (expected .hdr, .exr, .ktx2 or .ktx)",
                     path.display()
                 ));
             }
@@ -185,7 +185,7 @@ impl Baked {
 /// from level 0 (the mirror mip, i.e. the environment at the chain's
 /// resolution; with exact texel solid angles, `sh::project_cube`).
 pub fn load_baked(path: &Path) -> Result<Baked, String> {
-    let (cube, meta) = lumo_io::ktx2::read_ktx2_cube(path).map_err(|e| e.to_string())?;
+    let (cube, meta) = lumo_io::image_file::read_cube_file(path).map_err(|e| e.to_string())?;
     if cube.levels.is_empty() {
         return Err(format!("{}: the cube map has no levels", path.display()));
     }

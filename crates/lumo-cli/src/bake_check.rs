@@ -23,7 +23,7 @@ pub enum ChainMapping {
 
 #[derive(Args, Debug)]
 pub struct BakeCheckArgs {
-    /// A KTX2 chain, or a folder of face images m{M}_{px,nx,py,ny,pz,nz}.exr|.hdr
+    /// A KTX2 chain, a KTX 1.1 one (Filament: cmgen --format=ktx, lumo --target filament), or a folder of face images m{M}_{px,nx,py,ny,pz,nz}.exr|.hdr
     /// (cmgen --ibl-ld=DIR --format=exr writes DIR/NAME/).
     pub chain: PathBuf,
     /// Roughness of each mip.
@@ -40,9 +40,9 @@ pub struct BakeCheckArgs {
 }
 
 pub fn run(args: BakeCheckArgs) -> Result<(), String> {
-    let is_ktx2 = lumo_io::source::has_extension(&args.chain, &["ktx2"]);
+    let is_ktx2 = lumo_io::source::has_extension(&args.chain, &["ktx2", "ktx"]);
     let (chain, meta) = if is_ktx2 {
-        lumo_io::ktx2::read_ktx2_cube(&args.chain).map_err(|e| e.to_string())?
+        lumo_io::image_file::read_cube_file(&args.chain).map_err(|e| e.to_string())?
     } else {
         (
             lumo_io::faces::read_face_chain(&args.chain).map_err(|e| e.to_string())?,

@@ -155,6 +155,31 @@ fn gltf_layout_is_what_the_ibl_sampler_writes() {
     let rough = lut.get_pixel(127, 127);
     let e = (rough[0] as f32 + rough[1] as f32) / 255.0;
     assert!((e - 0.307).abs() < 0.02, "{rough:?}: E = {e}");
+
+    // Sheen: the Charlie cube (min(32, 64)², 5 levels) and its LUTs.
+    let (h, levels) = ktx2_levels(&dir.join("out/env/charlie/sheen.ktx2"));
+    assert_eq!(
+        (h.format.map(|f| f.value()), h.pixel_width, h.level_count),
+        (Some(97), 32, 5)
+    );
+    assert_eq!(levels[4].len(), 6 * 2 * 2 * 8);
+    let charlie = image::open(dir.join("out/env/lut_charlie.png")).unwrap().to_rgb8();
+    let sheen_e = image::open(dir.join("out/env/lut_sheen_E.png")).unwrap().to_rgb8();
+    assert_eq!(charlie.dimensions(), (128, 128));
+    for (x, y) in [(5, 5), (64, 64), (120, 100)] {
+        let (c, e) = (charlie.get_pixel(x, y), sheen_e.get_pixel(x, y));
+        assert_eq!((c[0], c[1], e[1], e[2]), (0, 0, 0, 0));
+        assert_eq!(c[2], e[0], "the same albedo in both");
+        // E(μ, r) by an independent rule over the hemisphere (lumo-core's
+        // own quadrature is checked against a cube rule in sheen.rs).
+        // The PNG saturates at 1: with Neubelt's visibility E exceeds 1 at
+        // grazing view and low roughness (sheen.rs).
+        let want = lumo_core::bake::sheen::albedo((x as f32 + 0.5) / 128.0, (y as f32 + 0.5) / 128.0, 64).min(1.0);
+        assert!(
+            (c[2] as f32 / 255.0 - want).abs() < 2.0 / 255.0 + 2e-3,
+            "({x}, {y}): {c:?} vs {want}"
+        );
+    }
 }
 
 /// A KTX 1.1 file read by the specification: (header words, key/value
@@ -246,6 +271,22 @@ fn filament_files_follow_cmgen() {
     assert!((first[0] - c[0].x).abs() < 1e-5);
     let (h, kv, levels) = ktx1(&dir.join("out/env/env_skybox.ktx"));
     assert_eq!((h[11], kv.len(), levels.len()), (1, 0, 1));
+    // lumo reads the KTX 1.1 chain back on Filament's mapping: bake-check
+    // finds mip 1 (roughness 1 of a 2-level chain) close to its filter.
+    let o = lumo(
+        &dir,
+        &[
+            "bake-check",
+            "out/env/env_ibl.ktx",
+            "--texels",
+            "96",
+            "--brute-samples",
+            "4096",
+        ],
+    );
+    ok(&o);
+    let table = String::from_utf8_lossy(&o.stdout).into_owned() + &stderr(&o);
+    assert!(table.contains("| 1 | 16 | 1.000 |"), "{table}");
 }
 
 #[test]

@@ -41,3 +41,14 @@ pub fn read_linear_image(path: &Path) -> Result<(Image, usize), IoError> {
     let bad = image.sanitize();
     Ok((image, bad))
 }
+
+/// Read a cube map, choosing the reader by extension: `.ktx2` (lumo's and
+/// other tools' KTX 2.0, [`crate::ktx2`]) or `.ktx` (KTX 1.1, Filament's
+/// cmgen layout, [`crate::ktx1`]); with its key/value data.
+pub fn read_cube_file(path: &Path) -> Result<(lumo_core::environment::cube::CubeMap, Vec<(String, String)>), IoError> {
+    if crate::source::has_extension(path, &["ktx"]) {
+        crate::ktx1::read_ktx1_cube(path)
+    } else {
+        crate::ktx2::read_ktx2_cube(path)
+    }
+}

@@ -20,7 +20,7 @@ use lumo_core::scene::{EnvSource, BUILTIN_SCENES};
 use std::path::{Path, PathBuf};
 
 /// Extensions an environment file may have (lower case).
-pub const ENVIRONMENT_EXTENSIONS: [&str; 3] = ["hdr", "exr", "ktx2"];
+pub const ENVIRONMENT_EXTENSIONS: [&str; 4] = ["hdr", "exr", "ktx2", "ktx"];
 
 /// `text` as a path against `base` (`None`: the working directory).
 fn against(text: &str, base: Option<&Path>) -> PathBuf {
@@ -107,11 +107,11 @@ pub fn is_environment_file(path: &Path) -> bool {
     has_extension(path, &ENVIRONMENT_EXTENSIONS)
 }
 
-/// Whether `source` is a KTX2 cube map (by extension): a baked chain or
-/// another tool's cube.
+/// Whether `source` is a cube map file (by extension: a KTX2, or a KTX 1.1
+/// from Filament's cmgen): a baked chain or another tool's cube.
 pub fn ktx2_path(source: &EnvSource) -> Option<&Path> {
     match source {
-        EnvSource::File(p) if has_extension(p, &["ktx2"]) => Some(p),
+        EnvSource::File(p) if has_extension(p, &["ktx2", "ktx"]) => Some(p),
         _ => None,
     }
 }

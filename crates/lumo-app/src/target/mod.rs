@@ -8,7 +8,8 @@
 //!   `NAME_specular_rgb9e5_zstd.ktx2`, z-reflected;
 //! - [`Target::Gltf`] (`gltf.rs`): glTF-IBL-Sampler's / glTF-Sample-
 //!   Environments' `NAME/lambertian/diffuse.ktx2`, `NAME/ggx/specular.ktx2`,
-//!   `NAME/lut_ggx.png`;
+//!   `NAME/lut_ggx.png`, and the sheen set `NAME/charlie/sheen.ktx2`,
+//!   `NAME/lut_charlie.png`, `NAME/lut_sheen_E.png`;
 //! - [`Target::Filament`] (`filament.rs`): cmgen's `NAME/NAME_ibl.ktx`,
 //!   `NAME/NAME_skybox.ktx` (KTX 1.1, R11F_G11F_B10F) and `NAME/sh.txt`;
 //! - [`Target::Cesium`] (`cesium.rs`): `NAME.ktx2` (RGBA16F, uncompressed)

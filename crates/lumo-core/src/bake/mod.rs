@@ -18,4 +18,5 @@ pub mod prefilter;
 pub mod roughness;
 pub mod samples;
 pub mod sh;
+pub mod sheen;
 pub mod truth;
