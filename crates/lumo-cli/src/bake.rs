@@ -40,7 +40,7 @@ pub struct BakeArgs {
     #[arg(long, value_enum)]
     pub format: Option<Ktx2Format>,
     /// Zstandard-supercompress every KTX2 level at this level (1-22; 0: off;
-    /// default: 19 for bevy, off otherwise).
+    /// default: 3 for bevy, off otherwise).
     #[arg(long)]
     pub zstd: Option<i32>,
     /// BRDF model of the DFG table.

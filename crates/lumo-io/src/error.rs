@@ -68,24 +68,17 @@ impl fmt::Display for IoError {
 
 impl std::error::Error for IoError {}
 
-/// Read a whole file, mapping failures to [`IoError`].
+/// Read a whole file of at most [`crate::limits::MAX_INPUT_BYTES`],
+/// mapping failures to [`IoError`].
 pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>, IoError> {
-    std::fs::read(path).map_err(|e| IoError::from_io(path, "cannot read", &e))
-}
-
-/// Largest accepted width or height of any decoded image.
-pub const MAX_SIDE: usize = 32768;
-/// Largest accepted texel count (width·height) of any decoded image.
-pub const MAX_TEXELS: usize = 1 << 28;
-
-/// Reject absurd image sizes before anything is allocated for them.
-pub(crate) fn check_dimensions(width: usize, height: usize) -> Result<(), String> {
-    if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE || width.saturating_mul(height) > MAX_TEXELS {
-        Err(format!(
-            "absurd dimensions {width}x{height} (each side must be 1..={MAX_SIDE} \
-             and width*height at most 2^28)"
-        ))
-    } else {
-        Ok(())
+    let max = crate::limits::MAX_INPUT_BYTES;
+    if let Ok(meta) = std::fs::metadata(path) {
+        if meta.is_file() && meta.len() > max {
+            return Err(IoError::new(
+                path,
+                format!("{} bytes, more than the {max} lumo reads", meta.len()),
+            ));
+        }
     }
+    std::fs::read(path).map_err(|e| IoError::from_io(path, "cannot read", &e))
 }

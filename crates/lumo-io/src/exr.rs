@@ -20,7 +20,8 @@ use glam::Vec3;
 use lumo_core::image::Image;
 
 use crate::atomic::write_atomic;
-use crate::error::{check_dimensions, read_file, IoError};
+use crate::error::{read_file, IoError};
+use crate::limits::{check_decoded, check_dimensions};
 
 /// Lossless compressions [`encode_exr_with`] can write.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -138,6 +139,15 @@ fn decode(bytes: &[u8]) -> Result<Image, String> {
     }
     let (w, h) = (header.layer_size.0, header.layer_size.1);
     check_dimensions(w, h)?;
+    // The decoder holds every channel of the layer; lumo's three planes and
+    // the RGB image follow.
+    let channel_bytes: u64 = header
+        .channels
+        .list
+        .iter()
+        .map(|c| c.sample_type.bytes_per_sample() as u64)
+        .sum();
+    check_decoded("the OpenEXR image", (w * h) as u64 * (channel_bytes + 12 + 12))?;
     let picked = pick_channels(header)?;
     let picked_names: Vec<String> = picked
         .iter()

@@ -32,7 +32,8 @@ use glam::Vec3;
 use lumo_core::image::Image;
 
 use crate::atomic::write_atomic;
-use crate::error::{check_dimensions, read_file, IoError};
+use crate::error::{read_file, IoError};
+use crate::limits::check_dimensions;
 
 /// Read a Radiance `.hdr` file into linear RGB (EXPOSURE/COLORCORR divided out).
 pub fn read_hdr(path: &Path) -> Result<Image, IoError> {

@@ -36,7 +36,8 @@ use lumo_core::bake::roughness::RoughnessMapping;
 use lumo_core::environment::cube::{CubeLevel, CubeMap};
 
 use crate::atomic::write_atomic;
-use crate::error::{check_dimensions, read_file, IoError};
+use crate::error::{read_file, IoError};
+use crate::limits::check_dimensions;
 use crate::ktx2::{mip_roughness_value, pack_b10g11r11, unpack_b10g11r11, KEY_MIP_ROUGHNESS};
 
 /// The 12-byte KTX 1.1 identifier.

@@ -41,10 +41,10 @@ use crate::atomic::write_atomic;
 use crate::error::{read_file, IoError};
 
 /// Largest lights JSON read (lumo writes at most a few KB).
-pub const MAX_JSON_BYTES: usize = 1 << 20;
+pub use crate::limits::MAX_JSON_BYTES;
 
 /// At most this many lights are read (lumo extracts at most 16).
-pub const MAX_LIGHTS: usize = 256;
+pub use crate::limits::MAX_LIGHTS;
 
 const CONVENTION: &str = "direction: unit vector towards the light in the environment frame (+Y up, \
                           equirect centre at -Z); radiance uniform over the cap of solid_angle sr; \

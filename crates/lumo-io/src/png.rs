@@ -8,7 +8,8 @@ use image::codecs::png::{PngDecoder, PngEncoder};
 use image::{ColorType, ExtendedColorType, ImageDecoder, ImageEncoder};
 
 use crate::atomic::write_atomic;
-use crate::error::{check_dimensions, read_file, IoError};
+use crate::error::{read_file, IoError};
+use crate::limits::check_dimensions;
 
 /// Encode `rgb8` (`width·height·3` bytes, rows top first, already
 /// sRGB-encoded by the caller) as an 8-bit RGB PNG tagged as sRGB by

@@ -42,7 +42,7 @@ use crate::atomic::write_atomic;
 use crate::error::{read_file, IoError};
 
 /// Largest SH JSON read (lumo's are ~2 KB).
-pub const MAX_JSON_BYTES: usize = 1 << 20;
+pub use crate::limits::MAX_JSON_BYTES;
 
 /// The `order` line: which coefficient is which.
 const ORDER: &str = "Y00, Y1-1, Y10, Y11, Y2-2, Y2-1, Y20, Y21, Y22 (x, y, z = lumo's axes, +Y up)";

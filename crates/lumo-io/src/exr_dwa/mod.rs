@@ -74,7 +74,7 @@ pub enum DwaError {
 
 /// Upper bound on decoded samples (width * height * channels), so a corrupt
 /// header cannot make us allocate absurd amounts of memory.
-const MAX_SAMPLES: usize = 1 << 30;
+use crate::limits::MAX_DWA_SAMPLES as MAX_SAMPLES;
 
 /// Split an uncompressed block (per scanline, per channel) into channels.
 fn decode_raw(data: &[u8], specs: &[ChannelSpec], width: usize, lines: usize) -> Vec<Vec<f32>> {

@@ -9,7 +9,7 @@ use base64::Engine;
 use std::path::Path;
 
 /// Largest buffer (and sum of buffers) a model may have.
-pub const MAX_BUFFER_BYTES: u64 = 1 << 31;
+pub use crate::limits::MAX_INPUT_BYTES as MAX_BUFFER_BYTES;
 
 /// The bytes of a `data:` URI's payload (base64), or why not.
 pub fn decode_data_uri(uri: &str) -> Result<Vec<u8>, String> {
@@ -41,18 +41,7 @@ pub fn uri_path(uri: &str, base: &Path) -> Result<std::path::PathBuf, String> {
     Ok(base.join(rel))
 }
 
-/// Read a file of at most `max` bytes (its size checked before reading).
-pub fn read_limited(path: &Path, max: u64) -> Result<Vec<u8>, String> {
-    let meta = std::fs::metadata(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    if meta.len() > max {
-        return Err(format!(
-            "{}: {} bytes, more than the {max} a model may have",
-            path.display(),
-            meta.len()
-        ));
-    }
-    std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))
-}
+pub use crate::limits::read_limited;
 
 /// Every buffer of `doc`, each at least its declared length.
 pub fn load(doc: &gltf::Document, blob: Option<Vec<u8>>, base: &Path) -> Result<Vec<Vec<u8>>, String> {

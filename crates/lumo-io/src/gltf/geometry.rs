@@ -10,15 +10,16 @@
 
 use super::accessor::{read_floats, read_indices};
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
+use crate::limits::{Budget, VERTEX_BYTES};
 use lumo_core::geometry::mesh::{area_weighted_normals, TriangleMesh};
 
 /// Deepest node hierarchy accepted.
-pub const MAX_NODE_DEPTH: usize = 256;
+pub use crate::limits::MAX_NODE_DEPTH;
 /// Most node visits of a walk (a node shared by several parents, invalid
 /// glTF but possible in a file, is visited once per path to it).
-pub const MAX_NODE_VISITS: usize = 1 << 20;
+pub use crate::limits::MAX_NODE_VISITS;
 /// Most triangles a model may have.
-pub const MAX_TRIANGLES: usize = 1 << 26;
+pub use crate::limits::MAX_TRIANGLES;
 
 /// A perspective camera of the file, in world space.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -90,6 +91,7 @@ pub fn load(
     buffers: &[Vec<u8>],
     root: Mat4,
     needs_tangents: &dyn Fn(Option<usize>) -> Option<u32>,
+    budget: &mut Budget,
 ) -> Result<Geometry, String> {
     let nodes = walk(doc, root)?;
     let mut meshes = Vec::new();
@@ -126,6 +128,14 @@ pub fn load(
             }
             let material = prim.material().index();
             let tangent_set = needs_tangents(material);
+            // What the accessors declare, bounded and charged before any
+            // of it is read (an instanced mesh is charged per instance).
+            let vertices = prim.get(&gltf::Semantic::Positions).map_or(0, |a| a.count()) as u64;
+            let corners = prim.indices().map_or(vertices, |a| a.count() as u64);
+            if triangles as u64 + corners / 3 > MAX_TRIANGLES as u64 && topology == gltf::mesh::Mode::Triangles {
+                return Err(format!("{what}: more than {MAX_TRIANGLES} triangles in the model"));
+            }
+            budget.charge(vertices * VERTEX_BYTES + corners * 16, &what)?;
             let m = primitive(&prim, buffers, *world, topology, tangent_set).map_err(|e| format!("{what}: {e}"))?;
             triangles += m.indices.len();
             if triangles > MAX_TRIANGLES {

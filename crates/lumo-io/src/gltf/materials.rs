@@ -20,6 +20,7 @@
 //! footprint's mip), as a GPU's default does; their wrap modes are.
 
 use super::buffers::{decode_data_uri, read_limited, uri_path};
+use crate::limits::{Budget, TEXTURE_TEXEL_BYTES};
 use glam::{Vec2, Vec3, Vec4};
 use lumo_core::brdf::Shadowing;
 use lumo_core::color::srgb_decode;
@@ -31,8 +32,8 @@ use std::path::Path;
 use std::sync::Arc;
 
 /// Largest texture side, and most texels over all of a model's textures.
-pub const MAX_TEXTURE_SIDE: u32 = 16384;
-pub const MAX_TEXTURE_TEXELS: u64 = 1 << 28;
+pub use crate::limits::MAX_TEXTURE_SIDE;
+pub use crate::limits::MAX_MODEL_TEXELS as MAX_TEXTURE_TEXELS;
 
 /// Material extensions lumo reads.
 pub const SUPPORTED_MATERIAL_EXTENSIONS: [&str; 5] = [
@@ -77,6 +78,8 @@ pub struct Textures<'a> {
     base: &'a Path,
     cache: HashMap<(usize, bool, Wrap, Wrap), Arc<Texture>>,
     texels: u64,
+    /// The model's memory budget (textures first, then the geometry).
+    pub budget: Budget,
 }
 
 fn wrap(m: gltf::texture::WrappingMode) -> Wrap {
@@ -95,6 +98,7 @@ impl<'a> Textures<'a> {
             base,
             cache: HashMap::new(),
             texels: 0,
+            budget: Budget::default(),
         }
     }
 
@@ -138,11 +142,18 @@ impl<'a> Textures<'a> {
             return Ok(tex.clone());
         }
         let bytes = self.image_bytes(&image)?;
-        let (w, h, texels) = decode_image(&bytes, srgb).map_err(|e| format!("image {}: {e}", image.index()))?;
-        self.texels += w as u64 * h as u64;
+        // The size from the header, charged before the pixels are decoded.
+        let (w, h) = image_dimensions(&bytes).map_err(|e| format!("image {}: {e}", image.index()))?;
+        let n = w as u64 * h as u64;
+        self.texels += n;
         if self.texels > MAX_TEXTURE_TEXELS {
             return Err(format!("the textures hold more than {MAX_TEXTURE_TEXELS} texels"));
         }
+        // The decoder's own RGBA8/16 image lives beside the texels while
+        // they are converted.
+        self.budget
+            .charge(n * (TEXTURE_TEXEL_BYTES + 8), &format!("image {} ({w}x{h})", image.index()))?;
+        let (w, h, texels) = decode_image(&bytes, srgb).map_err(|e| format!("image {}: {e}", image.index()))?;
         let tex = Arc::new(
             Texture::new(w as usize, h as usize, texels, key.2, key.3)
                 .ok_or_else(|| format!("image {}: empty", image.index()))?,
@@ -223,6 +234,24 @@ fn transform_of(t: Option<gltf::texture::TextureTransform>) -> (Option<UvTransfo
         ),
         None => (None, None),
     }
+}
+
+/// A PNG's or JPEG's size from its header, nothing decoded.
+pub fn image_dimensions(bytes: &[u8]) -> Result<(u32, u32), String> {
+    let reader = image::ImageReader::new(std::io::Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(|e| format!("cannot read: {e}"))?;
+    if !matches!(
+        reader.format(),
+        Some(image::ImageFormat::Png) | Some(image::ImageFormat::Jpeg)
+    ) {
+        return Err("not a PNG or JPEG image (the formats glTF core allows)".into());
+    }
+    let (w, h) = reader.into_dimensions().map_err(|e| format!("cannot decode: {e}"))?;
+    if w == 0 || h == 0 || w > MAX_TEXTURE_SIDE || h > MAX_TEXTURE_SIDE {
+        return Err(format!("{w}x{h} is outside 1..={MAX_TEXTURE_SIDE} per side"));
+    }
+    Ok((w, h))
 }
 
 /// Decode a PNG or JPEG into linear RGBA texels (sRGB-decoded when `srgb`;

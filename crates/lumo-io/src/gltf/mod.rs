@@ -30,7 +30,7 @@ use std::path::Path;
 pub use geometry::ModelCamera;
 
 /// Largest model file accepted.
-pub const MAX_MODEL_BYTES: u64 = 1 << 31;
+pub use crate::limits::MAX_INPUT_BYTES as MAX_MODEL_BYTES;
 
 /// Extensions lumo reads (a file may require these).
 pub const SUPPORTED_EXTENSIONS: [&str; 5] = materials::SUPPORTED_MATERIAL_EXTENSIONS;
@@ -67,9 +67,24 @@ fn read(path: &Path, placement: Mat4) -> Result<Model, String> {
         // read_limited names the path itself; the caller adds it again.
         e.split_once(": ").map_or(e.clone(), |(_, m)| m.to_string())
     })?;
-    let gltf = gltf::Gltf::from_slice(&bytes)
-        .map_err(|e| format!("not a valid glTF file: {}", e.to_string().replace('\n', " ")))?;
-    let doc = gltf.document;
+    decode(&bytes, path.parent().unwrap_or(Path::new(".")), placement)
+}
+
+/// A model from the bytes of a `.gltf` or `.glb`; `base` is the folder its
+/// relative URIs name files in. Errors are the message alone (no path).
+pub fn decode_model(bytes: &[u8], base: &Path, placement: Mat4) -> Result<Model, String> {
+    decode(bytes, base, placement)
+}
+
+fn decode(bytes: &[u8], base: &Path, placement: Mat4) -> Result<Model, String> {
+    let invalid = |e: gltf::Error| format!("not a valid glTF file: {}", e.to_string().replace('\n', " "));
+    // Parsed first, validated after lumo's own checks of what the gltf
+    // crates' validation misses and then panics on (found by fuzz/ target
+    // gltf): see [`validation_gaps`].
+    let parsed = gltf::Gltf::from_slice_without_validation(bytes).map_err(invalid)?;
+    validation_gaps(parsed.document.as_json())?;
+    let blob = parsed.blob;
+    let doc = gltf::Document::from_json(parsed.document.into_json()).map_err(invalid)?;
     let mut warnings = Vec::new();
     for ext in doc.extensions_required() {
         if !SUPPORTED_EXTENSIONS.contains(&ext) {
@@ -81,8 +96,7 @@ fn read(path: &Path, placement: Mat4) -> Result<Model, String> {
             warnings.push(format!("uses the extension {ext}, which lumo ignores"));
         }
     }
-    let base = path.parent().unwrap_or(Path::new("."));
-    let data = buffers::load(&doc, gltf.blob, base)?;
+    let data = buffers::load(&doc, blob, base)?;
     let mut textures = materials::Textures::new(&doc, &data, base);
     let mut mats = Vec::new();
     let mut material_warnings = Vec::new();
@@ -110,7 +124,8 @@ fn read(path: &Path, placement: Mat4) -> Result<Model, String> {
         })
         .collect();
     let needs_tangents = |material: Option<usize>| material.and_then(|i| tangent_sets.get(i).copied().flatten());
-    let geo = geometry::load(&doc, &data, placement, &needs_tangents)?;
+    let mut budget = textures.budget;
+    let geo = geometry::load(&doc, &data, placement, &needs_tangents, &mut budget)?;
     warnings.extend(geo.warnings);
     let mut meshes = geo.meshes;
     if meshes.iter().any(|m| m.material == geometry::DEFAULT_MATERIAL) {
@@ -131,4 +146,35 @@ fn read(path: &Path, placement: Mat4) -> Result<Model, String> {
         camera: geo.camera,
         warnings,
     })
+}
+
+/// What gltf 1.4.1 / gltf-json 1.4.1 do not validate but index or unwrap:
+/// a primitive's POSITION accessor (the validation hook itself indexes it,
+/// gltf-json mesh.rs:151), and an image with neither a URI nor a buffer
+/// view, or a buffer view without a MIME type (gltf image.rs:124-128; the
+/// glTF spec requires one of the two, and the type with a view).
+fn validation_gaps(root: &gltf::json::Root) -> Result<(), String> {
+    for (i, image) in root.images.iter().enumerate() {
+        match (&image.buffer_view, &image.uri, &image.mime_type) {
+            (Some(_), None, Some(_)) | (None, Some(_), _) => {}
+            (Some(_), None, None) => {
+                return Err(format!("not a valid glTF file: image {i} has a buffer view but no mimeType"))
+            }
+            _ => return Err(format!("not a valid glTF file: image {i} needs exactly one of uri and bufferView")),
+        }
+    }
+    let positions = gltf::json::validation::Checked::Valid(gltf::Semantic::Positions);
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            if let Some(i) = prim.attributes.get(&positions) {
+                if i.value() >= root.accessors.len() {
+                    return Err(format!(
+                        "not a valid glTF file: mesh {m} primitive {p}: POSITION accessor {} does not exist",
+                        i.value()
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
 }

@@ -15,7 +15,8 @@ use super::{
     VK_FORMAT_B10G11R11_UFLOAT_PACK32, VK_FORMAT_E5B9G9R9_UFLOAT_PACK32, VK_FORMAT_R16G16B16A16_SFLOAT,
     VK_FORMAT_R16G16B16_SFLOAT, VK_FORMAT_R32G32B32A32_SFLOAT, VK_FORMAT_R32G32B32_SFLOAT,
 };
-use crate::error::{check_dimensions, read_file, IoError};
+use crate::error::{read_file, IoError};
+use crate::limits::check_dimensions;
 
 /// The identifier of a KTX 1.1 file, recognised only to say so.
 const KTX1_IDENTIFIER: [u8; 12] = [0xAB, 0x4B, 0x54, 0x58, 0x20, 0x31, 0x31, 0xBB, 0x0D, 0x0A, 0x1A, 0x0A];

@@ -15,7 +15,8 @@ use super::{
     LEVEL_INDEX_ENTRY_LEN, SUPERCOMPRESSION_ZSTD,
 };
 use crate::atomic::write_atomic;
-use crate::error::{check_dimensions, IoError};
+use crate::error::IoError;
+use crate::limits::check_dimensions;
 
 impl Ktx2Format {
     /// Append texel `v` (linear RGB; alpha 1 where the format has one).

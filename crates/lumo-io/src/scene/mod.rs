@@ -83,7 +83,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// Largest image side a scene may ask for.
-pub const MAX_IMAGE_SIDE: usize = 16384;
+pub use crate::limits::MAX_RENDER_SIDE as MAX_IMAGE_SIDE;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -175,6 +175,15 @@ pub fn read_scene(path: &Path) -> Result<Scene, IoError> {
 /// [`read_scene`], with the warnings of the models it places (extensions
 /// ignored, primitives skipped), one line each.
 pub fn read_scene_warned(path: &Path) -> Result<(Scene, Vec<String>), IoError> {
+    if let Ok(meta) = std::fs::metadata(path) {
+        let max = crate::limits::MAX_TEXT_BYTES;
+        if meta.is_file() && meta.len() > max {
+            return Err(IoError::new(
+                path,
+                format!("{} bytes, more than the {max} a scene file may have", meta.len()),
+            ));
+        }
+    }
     let text = std::fs::read_to_string(path).map_err(|e| IoError::from_io(path, "read", &e))?;
     parse_scene_warned(&text, path)
 }
