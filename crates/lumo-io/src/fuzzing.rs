@@ -63,8 +63,11 @@ fn cube(c: &CubeMap) {
 pub fn hdr(bytes: &[u8]) -> Result<(), String> {
     let i = crate::hdr::decode_hdr(bytes, Path::new(NAME)).map_err(|e| e.to_string())?;
     image(&i);
-    // RGBE holds finite, non-negative radiance only.
-    assert!(i.pixels.iter().all(|p| p.is_finite() && p.min_element() >= 0.0));
+    // RGBE holds non-negative radiance, never NaN; dividing a tiny
+    // EXPOSURE out may overflow to +Inf, which the environment loader
+    // zeroes and counts like any Inf texel (found by the fuzzer:
+    // regressions/hdr/ok_exposure_overflow.hdr).
+    assert!(i.pixels.iter().all(|p| p.cmpge(glam::Vec3::ZERO).all()));
     Ok(())
 }
 

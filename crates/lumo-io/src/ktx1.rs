@@ -37,7 +37,7 @@ use lumo_core::environment::cube::{CubeLevel, CubeMap};
 
 use crate::atomic::write_atomic;
 use crate::error::{read_file, IoError};
-use crate::limits::check_dimensions;
+use crate::limits::{check_decoded, check_dimensions};
 use crate::ktx2::{mip_roughness_value, pack_b10g11r11, unpack_b10g11r11, KEY_MIP_ROUGHNESS};
 
 /// The 12-byte KTX 1.1 identifier.
@@ -187,6 +187,8 @@ pub fn decode_ktx1_cube(b: &[u8]) -> Result<(CubeMap, Vec<(String, String)>), St
             "corrupt KTX: {mips} mip levels exceed the {full} of a {size}x{size} chain"
         ));
     }
+    let decoded: u64 = (0..levels).map(|i| 6 * ((size >> i).max(1) as u64).pow(2) * 12).sum();
+    check_decoded("the KTX cube map", decoded)?;
     let mut p = 64usize;
     let kvd_end = p
         .checked_add(kvd_len as usize)

@@ -49,6 +49,7 @@ pub fn read_png_luma(path: &Path) -> Result<(usize, usize, Vec<f32>), IoError> {
 /// has R = G = B, so this is exact for it). Alpha is ignored.
 pub fn decode_png_luma(bytes: &[u8], path_for_errors: &Path) -> Result<(usize, usize, Vec<f32>), IoError> {
     let err = |m: String| IoError::new(path_for_errors, m);
+    check_chunks(bytes).map_err(err)?;
     let decoder = PngDecoder::new(Cursor::new(bytes)).map_err(|e| err(format!("not a valid PNG: {e}")))?;
     let (w, h) = decoder.dimensions();
     let (w, h) = (w as usize, h as usize);
@@ -79,4 +80,35 @@ pub fn decode_png_luma(bytes: &[u8], path_for_errors: &Path) -> Result<(usize, u
         return Err(err("truncated pixel data".to_string()));
     }
     Ok((w, h, values))
+}
+
+/// What the `png` crate (0.18.1) does not check but panics on: a PLTE
+/// chunk whose length is not a multiple of 3 (its palette expansion,
+/// transform/palette.rs:74, slices 3 bytes past the end; found by the
+/// `png_mask` fuzz target). The PNG spec (§11.2.3) requires 1 to 256
+/// entries of 3 bytes. Chunks are walked from the signature; one that runs
+/// past the end stops the walk (the decoder reports the truncation).
+pub fn check_chunks(bytes: &[u8]) -> Result<(), String> {
+    const SIGNATURE: &[u8] = b"\x89PNG\r\n\x1a\n";
+    if !bytes.starts_with(SIGNATURE) {
+        return Ok(());
+    }
+    let mut p = SIGNATURE.len();
+    while p + 8 <= bytes.len() {
+        let len = u32::from_be_bytes([bytes[p], bytes[p + 1], bytes[p + 2], bytes[p + 3]]) as usize;
+        let kind = &bytes[p + 4..p + 8];
+        if kind == b"PLTE" && (len == 0 || len % 3 != 0 || len > 768) {
+            return Err(format!(
+                "corrupt PNG: a PLTE chunk of {len} bytes (1 to 256 entries of 3 bytes)"
+            ));
+        }
+        if kind == b"IEND" {
+            break;
+        }
+        p = match p.checked_add(12).and_then(|q| q.checked_add(len)) {
+            Some(q) => q,
+            None => break,
+        };
+    }
+    Ok(())
 }

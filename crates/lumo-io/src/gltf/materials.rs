@@ -247,6 +247,7 @@ pub fn image_dimensions(bytes: &[u8]) -> Result<(u32, u32), String> {
     ) {
         return Err("not a PNG or JPEG image (the formats glTF core allows)".into());
     }
+    crate::png::check_chunks(bytes)?;
     let (w, h) = reader.into_dimensions().map_err(|e| format!("cannot decode: {e}"))?;
     if w == 0 || h == 0 || w > MAX_TEXTURE_SIDE || h > MAX_TEXTURE_SIDE {
         return Err(format!("{w}x{h} is outside 1..={MAX_TEXTURE_SIDE} per side"));
@@ -257,15 +258,11 @@ pub fn image_dimensions(bytes: &[u8]) -> Result<(u32, u32), String> {
 /// Decode a PNG or JPEG into linear RGBA texels (sRGB-decoded when `srgb`;
 /// alpha always linear), its size checked before its pixels are decoded.
 pub fn decode_image(bytes: &[u8], srgb: bool) -> Result<(u32, u32, Vec<Vec4>), String> {
+    // The format, the size and the chunks checked first.
+    image_dimensions(bytes)?;
     let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
         .with_guessed_format()
         .map_err(|e| format!("cannot read: {e}"))?;
-    if !matches!(
-        reader.format(),
-        Some(image::ImageFormat::Png) | Some(image::ImageFormat::Jpeg)
-    ) {
-        return Err("not a PNG or JPEG image (the formats glTF core allows)".into());
-    }
     let mut limits = image::Limits::default();
     limits.max_image_width = Some(MAX_TEXTURE_SIDE);
     limits.max_image_height = Some(MAX_TEXTURE_SIDE);

@@ -16,7 +16,7 @@ use super::{
     VK_FORMAT_R16G16B16_SFLOAT, VK_FORMAT_R32G32B32A32_SFLOAT, VK_FORMAT_R32G32B32_SFLOAT,
 };
 use crate::error::{read_file, IoError};
-use crate::limits::check_dimensions;
+use crate::limits::{check_decoded, check_dimensions};
 
 /// The identifier of a KTX 1.1 file, recognised only to say so.
 const KTX1_IDENTIFIER: [u8; 12] = [0xAB, 0x4B, 0x54, 0x58, 0x20, 0x31, 0x31, 0xBB, 0x0D, 0x0A, 0x1A, 0x0A];
@@ -152,6 +152,14 @@ fn decode(b: &[u8]) -> Result<(CubeMap, Vec<(String, String)>), String> {
             b.len()
         ));
     }
+
+    // What the levels decode to (the inflated bytes of a supercompressed
+    // level and lumo's RGB faces), bounded before any level is read: a
+    // small Zstandard frame may declare gigabytes.
+    let decoded: u64 = (0..levels)
+        .map(|i| 6 * (mip_size(size, i) as u64).pow(2) * (texel as u64 + 12))
+        .sum();
+    check_decoded("the KTX2 cube map", decoded)?;
 
     // Key/value data.
     let mut metadata = Vec::new();
