@@ -9,9 +9,10 @@ use numpy::ndarray::{Array2, Array3, Array4};
 use numpy::{IntoPyArray, PyArray2, PyArray3, PyArray4, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
-/// The most texels an input array may hold (an 32768 × 16384 equirect),
-/// checked before anything is copied.
-pub const MAX_TEXELS: usize = 1 << 29;
+/// The most texels an input array may hold, checked before anything is
+/// copied: the file loaders' bound (lumo_io::limits, a 16384 × 8192
+/// equirect), so an array and a file of the same map are both accepted.
+pub use lumo_io::limits::MAX_TEXELS;
 
 /// What an array is, for error messages: "float64 array of shape (4, 4)".
 fn describe(obj: &Bound<'_, PyAny>) -> String {
