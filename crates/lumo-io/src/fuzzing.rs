@@ -26,13 +26,34 @@ pub struct Target {
 pub const TARGETS: [Target; 9] = [
     Target { name: "hdr", run: hdr },
     Target { name: "exr", run: exr },
-    Target { name: "ktx2", run: ktx2 },
-    Target { name: "ktx1", run: ktx1 },
-    Target { name: "png_mask", run: png_mask },
-    Target { name: "scene_toml", run: scene_toml },
-    Target { name: "sh_json", run: sh_json },
-    Target { name: "lights_json", run: lights_json },
-    Target { name: "gltf", run: gltf },
+    Target {
+        name: "ktx2",
+        run: ktx2,
+    },
+    Target {
+        name: "ktx1",
+        run: ktx1,
+    },
+    Target {
+        name: "png_mask",
+        run: png_mask,
+    },
+    Target {
+        name: "scene_toml",
+        run: scene_toml,
+    },
+    Target {
+        name: "sh_json",
+        run: sh_json,
+    },
+    Target {
+        name: "lights_json",
+        run: lights_json,
+    },
+    Target {
+        name: "gltf",
+        run: gltf,
+    },
 ];
 
 /// The name errors carry (no file behind the bytes).

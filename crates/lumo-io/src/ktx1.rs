@@ -37,8 +37,8 @@ use lumo_core::environment::cube::{CubeLevel, CubeMap};
 
 use crate::atomic::write_atomic;
 use crate::error::{read_file, IoError};
-use crate::limits::{check_decoded, check_dimensions};
 use crate::ktx2::{mip_roughness_value, pack_b10g11r11, unpack_b10g11r11, KEY_MIP_ROUGHNESS};
+use crate::limits::{check_decoded, check_dimensions};
 
 /// The 12-byte KTX 1.1 identifier.
 pub const KTX1_IDENTIFIER: [u8; 12] = [0xAB, 0x4B, 0x54, 0x58, 0x20, 0x31, 0x31, 0xBB, 0x0D, 0x0A, 0x1A, 0x0A];

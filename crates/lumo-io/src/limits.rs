@@ -58,8 +58,7 @@ pub const TEXTURE_TEXEL_BYTES: u64 = 16 * 4 / 3;
 
 /// Reject absurd image sizes before anything is allocated for them.
 pub fn check_dimensions(width: usize, height: usize) -> Result<(), String> {
-    if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE || width.saturating_mul(height) > MAX_TEXELS
-    {
+    if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE || width.saturating_mul(height) > MAX_TEXELS {
         Err(format!(
             "absurd dimensions {width}x{height} (each side must be 1..={MAX_SIDE} \
              and width*height at most 2^27)"
@@ -142,7 +141,9 @@ mod tests {
         assert!(check_dimensions(16384, 8193).is_err());
         assert!(check_dimensions(MAX_SIDE + 1, 1).is_err());
         assert!(check_dimensions(0, 1).is_err());
-        assert!(check_dimensions(100_000, 100_000).unwrap_err().contains("100000x100000"));
+        assert!(check_dimensions(100_000, 100_000)
+            .unwrap_err()
+            .contains("100000x100000"));
     }
 
     #[test]

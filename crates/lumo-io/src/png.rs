@@ -97,7 +97,7 @@ pub fn check_chunks(bytes: &[u8]) -> Result<(), String> {
     while p + 8 <= bytes.len() {
         let len = u32::from_be_bytes([bytes[p], bytes[p + 1], bytes[p + 2], bytes[p + 3]]) as usize;
         let kind = &bytes[p + 4..p + 8];
-        if kind == b"PLTE" && (len == 0 || len % 3 != 0 || len > 768) {
+        if kind == b"PLTE" && (len == 0 || !len.is_multiple_of(3) || len > 768) {
             return Err(format!(
                 "corrupt PNG: a PLTE chunk of {len} bytes (1 to 256 entries of 3 bytes)"
             ));

@@ -66,7 +66,15 @@ fn files() -> Files {
             p(&truncated),
             "/nonexistent/x.exr".into(),
         ],
-        drops: vec![good_hdr, corrupt, truncated, notes, broken, model, "/nonexistent/y.glb".into()],
+        drops: vec![
+            good_hdr,
+            corrupt,
+            truncated,
+            notes,
+            broken,
+            model,
+            "/nonexistent/y.glb".into(),
+        ],
     }
 }
 

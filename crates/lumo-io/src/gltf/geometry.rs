@@ -9,8 +9,8 @@
 //! normal map needs them; and the first perspective camera.
 
 use super::accessor::{read_floats, read_indices};
-use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 use crate::limits::{Budget, VERTEX_BYTES};
+use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 use lumo_core::geometry::mesh::{area_weighted_normals, TriangleMesh};
 
 /// Deepest node hierarchy accepted.

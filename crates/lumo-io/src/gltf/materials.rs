@@ -31,9 +31,9 @@ use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;
 
+pub use crate::limits::MAX_MODEL_TEXELS as MAX_TEXTURE_TEXELS;
 /// Largest texture side, and most texels over all of a model's textures.
 pub use crate::limits::MAX_TEXTURE_SIDE;
-pub use crate::limits::MAX_MODEL_TEXELS as MAX_TEXTURE_TEXELS;
 
 /// Material extensions lumo reads.
 pub const SUPPORTED_MATERIAL_EXTENSIONS: [&str; 5] = [
@@ -151,8 +151,10 @@ impl<'a> Textures<'a> {
         }
         // The decoder's own RGBA8/16 image lives beside the texels while
         // they are converted.
-        self.budget
-            .charge(n * (TEXTURE_TEXEL_BYTES + 8), &format!("image {} ({w}x{h})", image.index()))?;
+        self.budget.charge(
+            n * (TEXTURE_TEXEL_BYTES + 8),
+            &format!("image {} ({w}x{h})", image.index()),
+        )?;
         let (w, h, texels) = decode_image(&bytes, srgb).map_err(|e| format!("image {}: {e}", image.index()))?;
         let tex = Arc::new(
             Texture::new(w as usize, h as usize, texels, key.2, key.3)

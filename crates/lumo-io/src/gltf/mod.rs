@@ -158,9 +158,15 @@ fn validation_gaps(root: &gltf::json::Root) -> Result<(), String> {
         match (&image.buffer_view, &image.uri, &image.mime_type) {
             (Some(_), None, Some(_)) | (None, Some(_), _) => {}
             (Some(_), None, None) => {
-                return Err(format!("not a valid glTF file: image {i} has a buffer view but no mimeType"))
+                return Err(format!(
+                    "not a valid glTF file: image {i} has a buffer view but no mimeType"
+                ))
             }
-            _ => return Err(format!("not a valid glTF file: image {i} needs exactly one of uri and bufferView")),
+            _ => {
+                return Err(format!(
+                    "not a valid glTF file: image {i} needs exactly one of uri and bufferView"
+                ))
+            }
         }
     }
     let positions = gltf::json::validation::Checked::Valid(gltf::Semantic::Positions);
