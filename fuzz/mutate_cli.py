@@ -121,6 +121,7 @@ def main():
     ap.add_argument("--timeout", type=float, default=10.0)
     ap.add_argument("--keep", help="copy every failing mutant here")
     a = ap.parse_args()
+    a.lumo = os.path.abspath(a.lumo)
     rng = random.Random(a.seed)
     corpus = seeds(os.path.join(HERE, "seeds"))
     bundle = os.path.join(HERE, "seeds", "ktx2", "bundle.ktx2")
