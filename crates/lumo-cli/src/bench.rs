@@ -45,6 +45,22 @@ pub struct BenchArgs {
     /// BVH build, primary rays per second (closest hit; hit + shading).
     #[arg(long)]
     pub mesh_triangles: Option<usize>,
+    /// The reference's noise against time instead: one sphere per case
+    /// over the CC0 maps in this folder (interior, studio, sunrise, forest,
+    /// sunset, night .exr or .hdr), two seeds each, at --reference-spp
+    /// (default 4096) — and Mitsuba 3's with --mitsuba.
+    #[arg(long, value_name = "MAPS")]
+    pub reference: Option<std::path::PathBuf>,
+    /// --reference: a Python with Mitsuba 3 (bench/mitsuba/install.sh
+    /// makes one) to measure the same cases side by side.
+    #[arg(long, value_name = "PYTHON")]
+    pub mitsuba: Option<std::path::PathBuf>,
+    /// --reference: the script that renders a case in Mitsuba.
+    #[arg(long, default_value = "bench/mitsuba/sphere.py")]
+    pub mitsuba_script: std::path::PathBuf,
+    /// --reference: scattering events per path (Mitsuba's max depth − 1).
+    #[arg(long, default_value_t = 1)]
+    pub bounces: u32,
 }
 
 pub fn run(args: BenchArgs) -> Result<(), String> {
@@ -54,6 +70,21 @@ pub fn run(args: BenchArgs) -> Result<(), String> {
     lumo_io::scene::check_image_size(width, height)?;
     if args.runs == 0 || args.spp == 0 {
         return Err("--runs and --spp must be at least 1".into());
+    }
+    if let Some(maps) = &args.reference {
+        let spp = args.reference_spp.unwrap_or(4096);
+        if spp == 0 || args.bounces == 0 {
+            return Err("--reference-spp and --bounces must be at least 1".into());
+        }
+        let pool = lumo_app::pool::build(args.threads)?;
+        return crate::bench_reference::run(&crate::bench_reference::ReferenceBench {
+            maps,
+            spp,
+            bounces: args.bounces,
+            mitsuba: args.mitsuba.as_deref(),
+            mitsuba_script: &args.mitsuba_script,
+            pool: &pool,
+        });
     }
     if let Some(n) = args.mesh_triangles {
         if n == 0 || n > 100_000_000 {

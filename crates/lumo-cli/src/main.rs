@@ -10,6 +10,7 @@ mod bake_check;
 mod bench;
 mod bench_gpu;
 mod bench_mesh;
+mod bench_reference;
 mod compare;
 mod furnace;
 mod info;

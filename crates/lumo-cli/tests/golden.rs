@@ -67,6 +67,18 @@
 //! both devices, 128 × 64 `spheres`, relative RMSE 0.063 % (sky), 0.025 %
 //! (studio.exr), 0.56 % (sunrise.exr).
 //!
+//! Re-recorded a fourth time, on purpose: issue 13's work on the
+//! reference's variance. The environment strategy's density is now
+//! proportional to the bilinear radiance (it was a piecewise-constant
+//! texel density of 3×3-maximum weights), and a near-delta lobe alone
+//! (α ≤ 2·10⁻³ metal) takes both samples of its pair from the BRDF. Only
+//! the two reference renders changed, on both devices (every other hash
+//! and image as before); the test scene at 256 spp, 256×192, against the
+//! binary before (0f64524), same seed: relative RMSE 12.9 %, bias −0.12 %,
+//! where two seeds of the new binary differ by 45 % (bias +1.4 %) — the
+//! sun's sub-pixel glints; the estimator's mean agrees with Mitsuba 3 within
+//! 0.2 % on six one-sphere cases (docs/benchmarks.md).
+//!
 //! `LUMO_UPDATE_GOLDEN=1 cargo test -p lumo-cli --test golden` records them
 //! anew (tests/results/golden/): do so only for a change whose effect on
 //! the images is intended, and say why in the commit.

@@ -76,6 +76,26 @@ pub fn relative_rmse(test: &[Vec3], truth: &[Vec3]) -> f64 {
     }
 }
 
+/// The noise of one render, from two renders of the same scene with
+/// different seeds over the same pixels (in order): the relative RMSE of
+/// one render against the converged image, estimated as
+/// √(Σ|a − b|² / 2 / Σ|(a + b)/2|²) — independent estimates a, b of the
+/// same value differ by √2 times one's standard deviation. 0 when both
+/// are black.
+pub fn seed_noise(a: &[Vec3], b: &[Vec3]) -> f64 {
+    let (mut num, mut den) = (0.0f64, 0.0f64);
+    for (x, y) in a.iter().zip(b) {
+        let (x, y) = (x.as_dvec3(), y.as_dvec3());
+        num += (x - y).length_squared() / 2.0;
+        den += ((x + y) / 2.0).length_squared();
+    }
+    if den > 0.0 {
+        (num / den).sqrt()
+    } else {
+        0.0
+    }
+}
+
 /// The largest channel of any of `values` (0 for none or all ≤ 0): the
 /// brightest texel, whose ratio to a truth's shows fireflies.
 pub fn max_channel(values: &[Vec3]) -> f64 {
@@ -97,6 +117,22 @@ mod tests {
         assert!((e.median_relative - 0.2 / 2.01).abs() < 1e-6);
         assert!(compare(&t, &Image::filled(2, 2, Vec3::ONE)).is_none());
         assert_eq!(compare(&r, &r).unwrap().relative_rmse, 0.0);
+    }
+
+    #[test]
+    fn seed_noise_estimates_one_render_s_deviation() {
+        // Renders ±d about the truth g, every pairing of signs once (as
+        // independent errors pair on average): one render's noise is d/|g|
+        // (0.1), up to the means' own (g ± d)² in the denominator.
+        let g = Vec3::new(1.0, 2.0, 2.0); // |g| = 3
+        let d = Vec3::new(0.3, 0.0, 0.0);
+        let n = seed_noise(&[g + d, g + d, g - d, g - d], &[g + d, g - d, g + d, g - d]);
+        assert!((n - 0.1).abs() < 1e-3, "{n}");
+        // A render off its twin everywhere by 2d is √2 d/|g| noisy.
+        let n = seed_noise(&[g + d], &[g - d]);
+        assert!((n - 2f64.sqrt() * 0.1).abs() < 1e-6, "{n}");
+        assert_eq!(seed_noise(&[g], &[g]), 0.0);
+        assert_eq!(seed_noise(&[Vec3::ZERO], &[Vec3::ZERO]), 0.0);
     }
 
     #[test]

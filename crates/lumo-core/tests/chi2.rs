@@ -398,8 +398,9 @@ fn exact_uv(d: DVec3) -> (f64, f64) {
 }
 
 /// The grid's polar axis is the map's +Y, so texel rows are θ lines and
-/// texel columns φ lines (shifted by the rotation): the pdf is piecewise
-/// constant ×1/sinθ between known breakpoints, integrated exactly.
+/// texel columns φ lines (shifted by the rotation): the pdf × sinθ is
+/// bilinear in (θ, φ) between the sampler's nodes — texel centres, and the
+/// poles — so Gauss-Legendre between those breakpoints integrates it exactly.
 fn env_grid(env: &Environment) -> Grid {
     let mut grid = Grid::with_axes(
         [DVec3::X, DVec3::NEG_Z, DVec3::Y],
@@ -407,10 +408,10 @@ fn env_grid(env: &Environment) -> Grid {
         uniform_edges(-PI, PI, SPHERE_PHI),
     );
     grid.sub = 4;
-    grid.theta_breaks = (1..ENV_H).map(|k| k as f64 * PI / ENV_H as f64).collect();
+    grid.theta_breaks = (0..ENV_H).map(|k| (k as f64 + 0.5) * PI / ENV_H as f64).collect();
     grid.phi_breaks = (0..ENV_W)
         .map(|k| {
-            let phi = (k as f64 / ENV_W as f64 - 0.5) * 2.0 * PI;
+            let phi = ((k as f64 + 0.5) / ENV_W as f64 - 0.5) * 2.0 * PI;
             let d_env = Vec3::new(phi.sin() as f32, 0.0, -phi.cos() as f32);
             grid.angles(env.to_world(d_env)).1
         })
@@ -427,45 +428,48 @@ fn environment_sampler_chi2() {
         let grid = env_grid(&env);
         let name = format!("environment sample, rotation {rot}°");
         let pdf = |d: Vec3| env.pdf(d) as f64;
-        // Returned pdf against env.pdf: exact but for directions within
-        // 1e-3 texel of a texel edge, or within 0.02 rad of a pole, where
-        // the pdf lookup's fast atan2/acos (1e-5 rad) may pick the
-        // neighbouring texel or a slightly different sinθ.
+        // The returned pdf against the sampler's density at the direction's
+        // exact (f64) uv: equal but for f32 rounding of the uv, which the bilinear
+        // density's slope next to a bright texel amplifies (relative 1e-3), away from
+        // the poles. (env.pdf's fast atan2/acos, 1e-5 rad, moves the uv by
+        // ~1e-4 texel: next to a bright texel the bilinear density's slope
+        // turns that into a relative change of up to a few 10⁻³, which
+        // MIS tolerates — both strategies weight with env.pdf — and the χ²
+        // test's cell integrals of env.pdf average out.)
         let mut agree = PdfAgreement::default();
-        let mut ambiguous = 0usize;
+        let mut polar = 0usize;
         let mut hard: Vec<(Vec3, f32, f64)> = Vec::new();
         test(name.clone(), &grid, 1100 + i as u64).run(
             |rng| {
                 let (d, p) = env.sample(rng.next_vec2());
-                let f = pdf(d);
-                if !agree.check(d, p, f, 1e-3) {
-                    let (u, vv) = exact_uv(env.to_env(d).as_dvec3());
-                    let fx = u * ENV_W as f64;
-                    let fy = vv * ENV_H as f64;
-                    let edge = (fx - fx.round()).abs().min((fy - fy.round()).abs());
-                    if edge < 1e-3 || (vv * PI).sin() < 0.02 {
-                        ambiguous += 1;
+                let (u, vv) = exact_uv(env.to_env(d).as_dvec3());
+                let sin_theta = (vv * PI).sin();
+                let exact = env.sampler.pdf_uv(lumo_core::glam::Vec2::new(u as f32, vv as f32)) as f64
+                    / (2.0 * PI * PI * sin_theta);
+                if !agree.check(d, p, exact, 1e-3) {
+                    if sin_theta < 0.02 {
+                        polar += 1;
                     } else if hard.len() < 5 {
-                        hard.push((d, p, f));
+                        hard.push((d, p, exact));
                     }
                 }
                 Some(d)
             },
             &lift(&pdf),
         );
-        let hard_count = agree.mismatches - ambiguous;
+        let hard_count = agree.mismatches - polar;
         assert!(
             hard_count == 0,
-            "{name}: sample's pdf ≠ env.pdf(dir) (relative 1e-3) for {hard_count} directions away from texel edges, \
-             e.g. (dir, returned, env.pdf) = {hard:?}"
+            "{name}: sample's pdf ≠ the density at its exact uv (relative 1e-3) for {hard_count} directions \
+             away from the poles, e.g. (dir, returned, exact) = {hard:?}"
         );
         assert!(
-            (ambiguous as f64) < 1e-3 * N as f64,
-            "{name}: {ambiguous} edge-ambiguous pdf mismatches, more than 0.1% of samples"
+            (polar as f64) < 1e-3 * N as f64,
+            "{name}: {polar} pdf mismatches near the poles, more than 0.1% of samples"
         );
         println!(
-            "{name}: pdf agreement: {} edge/pole-ambiguous mismatches of {}",
-            ambiguous, agree.checked
+            "{name}: pdf agreement: {} mismatches near the poles of {}",
+            polar, agree.checked
         );
     }
 }

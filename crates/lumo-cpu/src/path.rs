@@ -12,7 +12,8 @@
 //! - one direction from the mixture of environment importance sampling
 //!   and BRDF sampling, weighted f (n·l) / (c_env p_env + (1 − c_env) p_brdf)
 //!   (one-sample MIS with the balance heuristic, Veach 1997 §9.2.4; c_env =
-//!   ½ where the map can be sampled): a ray that escapes picks up the
+//!   ½ where the map can be sampled, 0 for a near-delta lobe alone —
+//!   `reference::env_fraction`): a ray that escapes picks up the
 //!   environment's radiance, one that hits a surface carries the weight on
 //!   to the next vertex.
 //!
@@ -31,7 +32,7 @@
 use crate::shade::{shade, Shade};
 use crate::trace::Tracer;
 use lumo_core::environment::Environment;
-use lumo_core::estimate::reference::{brdf_pdf, brdf_sample_with};
+use lumo_core::estimate::reference::{brdf_pdf, brdf_sample_with, env_fraction};
 use lumo_core::estimate::{coat_mirror, ShadingFrame};
 use lumo_core::glam::{Vec2, Vec3};
 use lumo_core::sampling::{reflect, Rng};
@@ -108,7 +109,7 @@ impl PathContext<'_> {
             }
             return sum;
         }
-        let c_env = if self.env.sampler.is_valid() { 0.5 } else { 0.0 };
+        let c_env = env_fraction(self.env, &s.sp, s.sf.v.z);
         let use_env = rng.next_f32() < c_env;
         let lobe = rng.next_f32();
         let u = rng.next_vec2();

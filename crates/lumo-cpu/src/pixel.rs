@@ -22,7 +22,7 @@ use lumo_core::camera::CameraRays;
 use lumo_core::environment::Environment;
 use lumo_core::estimate::caps::CapSample;
 use lumo_core::estimate::prefiltered::{self, PrefilteredIbl};
-use lumo_core::estimate::{coat_mirror, mc, punctual, Mode};
+use lumo_core::estimate::{coat_mirror, mc, punctual, reference, Mode};
 use lumo_core::glam::{Vec2, Vec3};
 use lumo_core::sampling::{
     cranley_patterson, hammersley, pcg_hash, pixel_rotation, radical_inverse, radical_inverse_base2, sobol_dim2, Rng,
@@ -163,7 +163,9 @@ pub fn render_pixel(ctx: &PixelContext, candidates: &[usize], x: usize, y: usize
         Mode::Reference => {
             // Randomised quasi-Monte Carlo, multi-sample MIS at the first
             // vertex: even samples draw from the environment, odd ones from
-            // the BRDF (balance heuristic with c_env = n_env/N). Each
+            // the BRDF (balance heuristic with c_env = n_env/N) — both from
+            // the BRDF where the hit's lobe is a near-delta one
+            // (reference::env_fraction). Each
             // strategy's j-th sample takes its direction from the j-th point
             // of the (0, 2)-sequence (Φ₂(j), Sobol₂(j)) and its lobe choice
             // from Φ₃(j), all Cranley-Patterson rotated per pixel and
@@ -186,16 +188,22 @@ pub fn render_pixel(ctx: &PixelContext, candidates: &[usize], x: usize, y: usize
             let pixel_index = (yu as u64) * scene.width as u64 + xu as u64;
             let mut acc = Vec3::ZERO;
             for k in 0..n {
-                let use_env = env_ok && k % 2 == 0;
                 let j = if env_ok { k / 2 } else { k };
                 // Both strategies' j-th samples share sub-pixel point j, so
                 // each strategy sees a whole stratified set of positions.
                 match primary(j) {
                     Primary::Background(bg) => acc += bg,
                     Primary::Surface(s, mesh) => {
-                        let p = Vec2::new(radical_inverse_base2(j), sobol_dim2(j));
+                        // Where the point's lobe gains nothing from the
+                        // environment strategy (reference::env_fraction),
+                        // both samples of the pair draw from the BRDF: the
+                        // sequence's points 2j and 2j + 1.
+                        let here_env = env_ok && reference::env_fraction(env, &s.sp, s.sf.v.z) > 0.0;
+                        let use_env = here_env && k % 2 == 0;
+                        let (c_env, i) = if here_env { (c_env, j) } else { (0.0, k) };
+                        let p = Vec2::new(radical_inverse_base2(i), sobol_dim2(i));
                         let u = cranley_patterson(p, if use_env { r_env } else { r_brdf });
-                        let lobe = wrap01(radical_inverse::<3>(j) + r_lobe);
+                        let lobe = wrap01(radical_inverse::<3>(i) + r_lobe);
                         let mut rng = Rng::new(seed as u64 ^ 0x9e37_79b9_7f4a_7c15, (pixel_index << 24) | k as u64);
                         let first = FirstSample {
                             use_env,

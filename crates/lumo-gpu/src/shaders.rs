@@ -329,6 +329,10 @@ pub fn constants() -> Vec<(&'static str, ConstValue)> {
         ("FRAC_PI_2", F32(FRAC_PI_2)),
         ("MIN_DOT", F32(MIN_DOT)),
         ("MIN_ALPHA", F32(MIN_ALPHA)),
+        (
+            "NEAR_DELTA_ALPHA",
+            F32(lumo_core::estimate::reference::NEAR_DELTA_ALPHA),
+        ),
         ("LUMINANCE_WEIGHTS", Vec3(LUMINANCE_WEIGHTS.to_array())),
         ("DISTRIBUTION_GGX", U32(distribution_tag(Distribution::Ggx))),
         ("DISTRIBUTION_BECKMANN", U32(distribution_tag(Distribution::Beckmann))),

@@ -185,7 +185,7 @@ fn shading_program_layouts_match_naga() {
             ("height", offset_of!(GpuEnvTables, height)),
             ("uv_scale", offset_of!(GpuEnvTables, uv_scale)),
             ("texels_offset", offset_of!(GpuEnvTables, texels_offset)),
-            ("weights_offset", offset_of!(GpuEnvTables, weights_offset)),
+            ("nodes_offset", offset_of!(GpuEnvTables, nodes_offset)),
             ("conditional_offset", offset_of!(GpuEnvTables, conditional_offset)),
             ("marginal_offset", offset_of!(GpuEnvTables, marginal_offset)),
             ("equirect_truth", offset_of!(GpuEnvTables, equirect_truth)),

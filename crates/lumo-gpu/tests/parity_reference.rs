@@ -76,7 +76,7 @@ fn importance_kernels() {
                 f([uu.x, uu.y, uv.x, uv.y]),
                 f(v4(d, 0.0)),
                 u([t.width, t.height, t.uv_scale.to_bits(), t.texels_offset]),
-                u([t.weights_offset, t.conditional_offset, t.marginal_offset, 0]),
+                u([t.nodes_offset, t.conditional_offset, t.marginal_offset, 0]),
             ]
         })
         .collect();

@@ -68,6 +68,10 @@ fn prelude_constants_equal_the_rust_values() {
     let find = |n: &str| shaders::constants().into_iter().find(|(k, _)| *k == n).unwrap().1;
     assert_eq!(find("MIN_DOT"), ConstValue::F32(lumo_core::brdf::MIN_DOT));
     assert_eq!(find("MIN_ALPHA"), ConstValue::F32(lumo_core::brdf::MIN_ALPHA));
+    assert_eq!(
+        find("NEAR_DELTA_ALPHA"),
+        ConstValue::F32(lumo_core::estimate::reference::NEAR_DELTA_ALPHA)
+    );
 }
 
 #[test]

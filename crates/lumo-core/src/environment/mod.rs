@@ -10,6 +10,7 @@
 //! direction R_y(rotation)·d. Texel values are scaled by `intensity`.
 
 pub mod builtin;
+pub mod cdf;
 pub mod cube;
 pub mod equirect;
 pub mod extract;

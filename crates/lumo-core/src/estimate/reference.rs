@@ -1,11 +1,12 @@
 //! The reference estimator: converged ground truth of the same lighting.
 //!
 //! One-sample multiple importance sampling (Veach 1997, §9.2.4) with the
-//! balance heuristic: each sample picks the BRDF strategy or the environment
-//! strategy with probability ½ and is weighted by the mixture density
+//! balance heuristic: each sample picks the environment strategy with
+//! probability c_env ([`env_fraction`]: ½, or 0 for a near-delta lobe) and
+//! the BRDF strategy otherwise, and is weighted by the mixture density
 //!
 //! ```text
-//!   ⟨L⟩ = f(v, l) L(l) (n·l) / (½ p_brdf(l) + ½ p_env(l))
+//!   ⟨L⟩ = f(v, l) L(l) (n·l) / ((1 − c_env) p_brdf(l) + c_env p_env(l))
 //! ```
 //!
 //! which is unbiased wherever either pdf is positive where the integrand is
@@ -15,7 +16,9 @@
 //! (GGX: visible normals, Heitz 2018; Beckmann/Blinn-Phong: D(h)(n·h)),
 //! chosen in proportion to their approximate reflectances. The coat's mirror
 //! is added exactly. Radiance comes from the full-resolution bilinear
-//! equirect (never a mip), so only noise separates it from the integral.
+//! equirect (never a mip), so only noise separates it from the integral;
+//! the environment strategy's density is proportional to that bilinear
+//! radiance's luminance (`environment::importance`).
 
 use super::{coat_mirror, ShadingFrame};
 use crate::brdf::Distribution;
@@ -25,6 +28,30 @@ use crate::sampling::{
     cosine_hemisphere, cosine_hemisphere_pdf, ggx_vndf_pdf, ggx_vndf_sample, half_to_light_pdf, reflect, Frame, Rng,
 };
 use glam::{Vec2, Vec3};
+
+/// The share of a shading point's samples that draw from the environment
+/// (the rest draw from the BRDF): ½, or 0 where environment sampling
+/// cannot help — a black map, or a near-delta lobe alone (no diffuse, no
+/// rough coat, specular α at most [`NEAR_DELTA_ALPHA`]). Such a lobe is
+/// narrower than a texel of the map, so BRDF sampling alone integrates it
+/// with almost no variance, while environment samples that land in it next
+/// to a small bright source (a sun reflected in a mirror) carry weights as
+/// large as the source is bright: at α = 10⁻³ the mirror's noise falls
+/// several-fold at equal samples (docs/benchmarks.md).
+pub fn env_fraction(env: &Environment, sp: &SurfacePoint, n_dot_v: f32) -> f32 {
+    if !env.sampler.is_valid() {
+        return 0.0;
+    }
+    if sp.alpha <= NEAR_DELTA_ALPHA && !sp.coat_is_rough() && sp.lobe_weights(n_dot_v).0 <= 0.0 {
+        return 0.0;
+    }
+    0.5
+}
+
+/// The largest specular α treated as a near-delta lobe by [`env_fraction`]:
+/// twice the clamp of roughness 0 ([`crate::brdf::MIN_ALPHA`]), a lobe of
+/// ~0.1° — under a texel of a 2048-wide map (0.18°).
+pub const NEAR_DELTA_ALPHA: f32 = 2.0e-3;
 
 /// Probability of choosing the specular lobe in BRDF sampling.
 #[inline]
@@ -161,7 +188,7 @@ pub fn sample(env: &Environment, sp: &SurfacePoint, sf: &ShadingFrame, rng: &mut
 /// sampling, `lobe` the BRDF lobe, `u` the direction — so a renderer can
 /// feed stratified (randomised quasi-Monte Carlo) points.
 pub fn sample_with(env: &Environment, sp: &SurfacePoint, sf: &ShadingFrame, strategy: f32, lobe: f32, u: Vec2) -> Vec3 {
-    let c_env = if env.sampler.is_valid() { 0.5 } else { 0.0 };
+    let c_env = env_fraction(env, sp, sf.v.z);
     sample_strategy(env, sp, sf, strategy < c_env, c_env, lobe, u)
 }
 
@@ -207,4 +234,32 @@ pub fn sample_strategy(
         }
     }
     result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::brdf::BrdfModel;
+    use crate::image::Image;
+    use crate::material::Preset;
+
+    #[test]
+    fn only_a_near_delta_lobe_alone_skips_environment_sampling() {
+        let env = Environment::from_equirect(Image::filled(8, 4, Vec3::ONE), 0.0, 1.0);
+        let black = Environment::from_equirect(Image::filled(8, 4, Vec3::ZERO), 0.0, 1.0);
+        let at = |m: crate::material::Material| m.at(Vec2::ZERO, BrdfModel::CookTorrance);
+        let mirror = at(Preset::Silver.material(0.0));
+        assert_eq!(env_fraction(&env, &mirror, 0.7), 0.0);
+        // Roughness 0.05 (α = 0.0025) is a lobe of its own, sampled both ways.
+        assert_eq!(env_fraction(&env, &at(Preset::Silver.material(0.05)), 0.7), 0.5);
+        // A smooth plastic's diffuse lobe wants the environment's samples.
+        assert_eq!(env_fraction(&env, &at(Preset::RedPlastic.material(0.0)), 0.7), 0.5);
+        // So does a rough coat over a mirror metal.
+        let mut coated = Preset::Silver.material(0.0);
+        coated.clearcoat = 1.0;
+        coated.clearcoat_roughness = 0.3;
+        assert_eq!(env_fraction(&env, &at(coated), 0.7), 0.5);
+        // A black map cannot be sampled at all.
+        assert_eq!(env_fraction(&black, &at(Preset::Silver.material(0.3)), 0.7), 0.0);
+    }
 }

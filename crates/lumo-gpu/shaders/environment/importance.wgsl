@@ -1,15 +1,17 @@
 // environment/importance.wgsl: twin of lumo-core/src/environment/importance.rs
-// — luminance × sin θ importance sampling of the equirect, a piecewise-
-// constant 2-D distribution (PBR 3rd ed. §14.2.4): the marginal CDF over
-// rows, then the row's conditional CDF, the uv → direction Jacobian
-// 1/(2π² sin θ). Also the equirect's full-resolution bilinear lookup
-// (Equirect::bilinear), which reads the same buffer.
+// — importance sampling of the equirect with a density ∝ the bilinear
+// luminance × sin θ: node values at the texel centres (and zero rows at the
+// poles), a band picked by the marginal CDF, a patch by the band's
+// conditional CDF, (s, t) inside it exactly from the bilinear density
+// (importance_sample_linear), the uv → direction Jacobian 1/(2π² sin θ).
+// Also the equirect's full-resolution bilinear lookup (Equirect::bilinear),
+// which reads the same buffer.
 //
 // The tables travel in one storage buffer, `env_tables`, declared here at
 // the binding a pipeline that samples the environment reserves for it
 // (SHADE_BINDING_ENV_TABLES, generated from lumo_gpu::bindings): the
-// equirect's RGB texels (3 per texel), the importance weights (W·H), the
-// conditional CDFs (H rows of W + 1) and the marginal CDF (H + 1), at the
+// equirect's RGB texels (3 per texel), the node values (H + 2 rows of W),
+// the conditional CDFs (H + 1 bands of W + 1) and the marginal CDF (H + 2), at the
 // offsets of an `EnvTables` record (host: lumo_gpu::renderer::scene_data's
 // `reference_tables`, from EnvSampler::tables).
 
@@ -18,10 +20,10 @@
 struct EnvTables {
     width: u32,
     height: u32,
-    // W·H / Σw: p(u, v) = weight · uv_scale; 0 for a black map (no sampling).
+    // 1 / ∫∫ N du dv: p(u, v) = N(u, v) · uv_scale; 0 for a black map (no sampling).
     uv_scale: f32,
     texels_offset: u32,
-    weights_offset: u32,
+    nodes_offset: u32,
     conditional_offset: u32,
     marginal_offset: u32,
     // 1: the equirect is the ground truth (lod-0 lookups read it), 0: the
@@ -83,29 +85,93 @@ struct EnvSample {
     pdf: f32,
 }
 
+// sample_linear: t ∈ [0, 1) with density ∝ (1 − t)·a + t·b from u.
+fn importance_sample_linear(u: f32, a: f32, b: f32) -> f32 {
+    let sum = a + b;
+    if sum <= 0.0 {
+        return u;
+    }
+    let den = a + sqrt((1.0 - u) * a * a + u * b * b);
+    if den <= 0.0 {
+        return u;
+    }
+    return min(u * sum / den, 0.99999988);
+}
+
+// node_v: node row r's v (0 and 1 at the poles, texel row centres between).
+fn importance_node_v(r: u32, h: u32) -> f32 {
+    if r == 0u {
+        return 0.0;
+    }
+    if r > h {
+        return 1.0;
+    }
+    return (f32(r) - 0.5) / f32(h);
+}
+
+// The four corners of patch (band b, column i): top i, top i + 1, bottom i, bottom i + 1.
+fn importance_corners(t: EnvTables, b: u32, i: u32) -> vec4<f32> {
+    let j = select(i + 1u, 0u, i + 1u == t.width);
+    let top = t.nodes_offset + b * t.width;
+    let bottom = top + t.width;
+    return vec4<f32>(env_tables[top + i], env_tables[top + j], env_tables[bottom + i], env_tables[bottom + j]);
+}
+
 // EnvSampler::sample: a direction (environment space) from two uniforms.
 fn importance_sample(t: EnvTables, u: vec2<f32>) -> EnvSample {
-    let row = importance_sample_cdf(t.marginal_offset, t.height, u.y);
-    let col = importance_sample_cdf(t.conditional_offset + row.index * (t.width + 1u), t.width, u.x);
-    let uv = vec2<f32>((f32(col.index) + col.t) / f32(t.width), (f32(row.index) + row.t) / f32(t.height));
-    let sin_theta = sin(uv.y * PI);
-    let pdf_uv = env_tables[t.weights_offset + row.index * t.width + col.index] * t.uv_scale;
+    let band = importance_sample_cdf(t.marginal_offset, t.height + 1u, u.y);
+    let col = importance_sample_cdf(t.conditional_offset + band.index * (t.width + 1u), t.width, u.x);
+    let c = importance_corners(t, band.index, col.index);
+    let ft = importance_sample_linear(band.t, c.x + c.y, c.z + c.w);
+    let left = c.x + (c.z - c.x) * ft;
+    let right = c.y + (c.w - c.y) * ft;
+    let fs = importance_sample_linear(col.t, left, right);
+    let value = left + (right - left) * fs;
+    let v0 = importance_node_v(band.index, t.height);
+    let v1 = importance_node_v(band.index + 1u, t.height);
+    let v = v0 + (v1 - v0) * ft;
+    var uu = (f32(col.index) + 0.5 + fs) / f32(t.width);
+    if uu >= 1.0 {
+        uu -= 1.0;
+    }
+    let sin_theta = sin(v * PI);
     var pdf = 0.0;
     if sin_theta > 0.0 {
-        pdf = pdf_uv / (2.0 * PI * PI * sin_theta);
+        pdf = value * t.uv_scale / (2.0 * PI * PI * sin_theta);
     }
-    return EnvSample(environment_uv_to_dir(uv), pdf);
+    return EnvSample(environment_uv_to_dir(vec2<f32>(uu, v)), pdf);
 }
 
 // EnvSampler::pdf: the solid-angle density of importance_sample in the
-// environment-space direction d.
+// environment-space direction d (the nodes' bilinear interpolation at its uv).
 fn importance_pdf(t: EnvTables, d: vec3<f32>) -> f32 {
     let uv = environment_dir_to_uv(d);
-    let x = min(u32(uv.x * f32(t.width)), t.width - 1u);
-    let y = min(u32(uv.y * f32(t.height)), t.height - 1u);
     let sin_theta = sin(uv.y * PI);
     if sin_theta <= 0.0 {
         return 0.0;
     }
-    return env_tables[t.weights_offset + y * t.width + x] * t.uv_scale / (2.0 * PI * PI * sin_theta);
+    // band_of: the band holding v and v's fraction in it.
+    let h = f32(t.height);
+    let y = uv.y * h - 0.5;
+    var band = 0u;
+    var ft = 0.0;
+    if y < 0.0 {
+        ft = clamp(uv.y * h * 2.0, 0.0, 1.0);
+    } else if y >= h - 1.0 {
+        band = t.height;
+        ft = clamp((y - (h - 1.0)) * 2.0, 0.0, 1.0);
+    } else {
+        let b = u32(y);
+        band = b + 1u;
+        ft = y - f32(b);
+    }
+    let x = uv.x * f32(t.width) - 0.5;
+    let x0 = floor(x);
+    let fs = x - x0;
+    let w = i32(t.width);
+    let i = u32(((i32(x0) % w) + w) % w);
+    let c = importance_corners(t, band, i);
+    let left = c.x + (c.z - c.x) * ft;
+    let right = c.y + (c.w - c.y) * ft;
+    return (left + (right - left) * fs) * t.uv_scale / (2.0 * PI * PI * sin_theta);
 }

@@ -55,7 +55,18 @@ fn shade_reference(sp: SurfacePoint, sf: ShadingFrame, px: vec2<u32>, p: vec3<f3
     if globals.env.uv_scale <= 0.0 {
         ne = 0u;
     }
-    let nb = globals.brdf_samples;
+    var nb = globals.brdf_samples;
+    // reference::env_fraction: a near-delta lobe alone (no diffuse, no rough
+    // coat, α ≤ NEAR_DELTA_ALPHA) gains nothing from environment samples —
+    // all N_e + N_b draw from the BRDF, in lumo-cpu's plan the sequence's
+    // points 2j and 2j + 1 at frame j (the pair's two samples).
+    let near_delta = ne > 0u && sp.alpha <= NEAR_DELTA_ALPHA && !material_coat_is_rough(sp)
+        && material_lobe_weights(sp, sf.v.z).x <= 0.0;
+    let n_all = ne + nb;
+    if near_delta {
+        nb = n_all;
+        ne = 0u;
+    }
     let n_env = f32(ne);
     let n_brdf = f32(nb);
     let rot_e = sampling_pixel_rotation(globals.seed, px.x, px.y, SAMPLING_DIM_ENV_DIR);
@@ -68,13 +79,19 @@ fn shade_reference(sp: SurfacePoint, sf: ShadingFrame, px: vec2<u32>, p: vec3<f3
     // (pixel.rs) — the mean over the P frames is the CPU's sum. The lobe
     // choice is Φ₃(j) in both.
     var first = 0u;
+    var first_b = 0u;
     var count_e = ne;
     var count_b = nb;
     var w = 1.0;
     if globals.plan_count > 0u {
         first = globals.plan_index;
+        first_b = first;
         count_e = select(0u, 1u, first < ne);
         count_b = select(0u, 1u, first < nb);
+        if near_delta {
+            first_b = 2u * first;
+            count_b = select(0u, 1u, first_b < n_all) + select(0u, 1u, first_b + 1u < n_all);
+        }
         w = f32(globals.plan_count);
     }
     var sum = vec3<f32>(0.0);
@@ -84,7 +101,7 @@ fn shade_reference(sp: SurfacePoint, sf: ShadingFrame, px: vec2<u32>, p: vec3<f3
         let d = environment_to_world(s.dir, globals.cos_rot, globals.sin_rot);
         sum += shade_reference_term(sp, sf, d, n_env, n_brdf, p, n);
     }
-    for (var i = first; i < first + count_b; i++) {
+    for (var i = first_b; i < first_b + count_b; i++) {
         let q = shade_reference_point(i, nb);
         let choose = sampling_wrap_unit(sampling_radical_inverse3(i) + rot_l);
         let l = reference_brdf_sample(sp, sf.v, choose, sampling_cranley_patterson(q, rot_b));

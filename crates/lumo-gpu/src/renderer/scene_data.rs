@@ -68,9 +68,10 @@ impl GpuCameraRays {
 pub struct GpuEnvTables {
     pub width: u32,
     pub height: u32,
+    /// 1 / ∫∫ N du dv of the bilinear node values (0: a black map).
     pub uv_scale: f32,
     pub texels_offset: u32,
-    pub weights_offset: u32,
+    pub nodes_offset: u32,
     pub conditional_offset: u32,
     pub marginal_offset: u32,
     /// 1: the equirect is the ground truth (lod-0 lookups read it); 0: the
@@ -241,16 +242,17 @@ pub fn material_data(scene: &Scene) -> (Vec<GpuSurfacePoint>, Vec<GpuMaterialMas
 }
 
 /// The reference mode's `env_tables` (environment/importance.wgsl): the
-/// equirect's RGB texels, then the importance sampler's weights,
+/// equirect's RGB texels, then the importance sampler's bilinear nodes,
 /// conditional CDFs and marginal CDF, and the record that locates them.
 /// `None` when the tables exceed `max_bytes` (a storage binding's limit).
 pub fn reference_tables(env: &lumo_core::environment::Environment, max_bytes: u64) -> Option<(Vec<f32>, GpuEnvTables)> {
-    let (w, h, weights, conditional, marginal, uv_scale) = env.sampler.tables();
+    let t = env.sampler.tables();
+    let (w, h) = (t.width, t.height);
     let img = env.equirect.image();
     if (img.width, img.height) != (w, h) {
         return None;
     }
-    let total = 3 * w * h + weights.len() + conditional.len() + marginal.len();
+    let total = 3 * w * h + t.nodes.len() + t.conditional_cdf.len() + t.marginal_cdf.len();
     if (total as u64) * 4 > max_bytes || total >= u32::MAX as usize {
         return None;
     }
@@ -258,18 +260,18 @@ pub fn reference_tables(env: &lumo_core::environment::Environment, max_bytes: u6
     for p in &img.pixels {
         data.extend_from_slice(&p.to_array());
     }
-    let weights_offset = data.len() as u32;
-    data.extend_from_slice(weights);
+    let nodes_offset = data.len() as u32;
+    data.extend_from_slice(t.nodes);
     let conditional_offset = data.len() as u32;
-    data.extend_from_slice(conditional);
+    data.extend_from_slice(t.conditional_cdf);
     let marginal_offset = data.len() as u32;
-    data.extend_from_slice(marginal);
+    data.extend_from_slice(t.marginal_cdf);
     let tables = GpuEnvTables {
         width: w as u32,
         height: h as u32,
-        uv_scale,
+        uv_scale: t.uv_scale,
         texels_offset: 0,
-        weights_offset,
+        nodes_offset,
         conditional_offset,
         marginal_offset,
         equirect_truth: 1,
