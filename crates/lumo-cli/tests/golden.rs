@@ -70,14 +70,16 @@
 //! Re-recorded a fourth time, on purpose: issue 13's work on the
 //! reference's variance. The environment strategy's density is now
 //! proportional to the bilinear radiance (it was a piecewise-constant
-//! texel density of 3×3-maximum weights), and a near-delta lobe alone
-//! (α ≤ 2·10⁻³ metal) takes both samples of its pair from the BRDF. Only
+//! texel density of 3×3-maximum weights), a near-delta lobe alone
+//! (α ≤ 2·10⁻³ metal) takes both samples of its pair from the BRDF, and
+//! each strategy's points come in a per-pixel random order (padding). Only
 //! the two reference renders changed, on both devices (every other hash
 //! and image as before); the test scene at 256 spp, 256×192, against the
-//! binary before (0f64524), same seed: relative RMSE 12.9 %, bias −0.12 %,
-//! where two seeds of the new binary differ by 45 % (bias +1.4 %) — the
-//! sun's sub-pixel glints; the estimator's mean agrees with Mitsuba 3 within
-//! 0.2 % on six one-sphere cases (docs/benchmarks.md).
+//! binary before (0f64524), same seed: relative RMSE 41 %, bias −0.8 %,
+//! where two seeds of the new binary differ by 53 % (bias +0.6 %) — the
+//! sun's sub-pixel glints, now drawn in another order; the estimator's mean
+//! agrees with Mitsuba 3 within 0.2 % on six one-sphere cases
+//! (docs/benchmarks.md).
 //!
 //! `LUMO_UPDATE_GOLDEN=1 cargo test -p lumo-cli --test golden` records them
 //! anew (tests/results/golden/): do so only for a change whose effect on

@@ -88,8 +88,61 @@ pub fn u32_to_unit(x: u32) -> f32 {
 /// deterministic in (seed, pixel, dim) — the same image whatever the threads.
 #[inline]
 pub fn pixel_rotation(seed: u32, x: u32, y: u32, dim: u32) -> Vec2 {
-    let h = pcg_hash(seed ^ pcg_hash(x ^ pcg_hash(y ^ pcg_hash(dim))));
+    let h = pixel_hash(seed, x, y, dim);
     Vec2::new(u32_to_unit(h), u32_to_unit(pcg_hash(h)))
+}
+
+/// 32 random bits per (seed, pixel, dimension id): [`pixel_rotation`]'s
+/// and [`permute`]'s keys.
+#[inline]
+pub fn pixel_hash(seed: u32, x: u32, y: u32, dim: u32) -> u32 {
+    pcg_hash(seed ^ pcg_hash(x ^ pcg_hash(y ^ pcg_hash(dim))))
+}
+
+/// Element `i` of a pseudo-random permutation of [0, l) chosen by `p`
+/// (Kensler 2013, "Correlated Multi-Jittered Sampling", Pixar Technical
+/// Memo 13-01, `permute`): a hash that is a bijection on the next power of
+/// two above l, cycle-walked until it lands below l, then rotated by p.
+/// lumo's reference pads its sample dimensions with it — each strategy's
+/// (0, 2) points are assigned to the sub-pixel positions in a per-pixel
+/// random order, the set itself unchanged — because the same index in
+/// both sequences correlates the positions' Halton (3, 5) digits with the
+/// directions' base-2 ones. l = 0 or 1 gives 0.
+#[inline]
+pub fn permute(mut i: u32, l: u32, p: u32) -> u32 {
+    if l <= 1 {
+        return 0;
+    }
+    let mut w = l - 1;
+    w |= w >> 1;
+    w |= w >> 2;
+    w |= w >> 4;
+    w |= w >> 8;
+    w |= w >> 16;
+    loop {
+        i ^= p;
+        i = i.wrapping_mul(0xe170_893d);
+        i ^= p >> 16;
+        i ^= (i & w) >> 4;
+        i ^= p >> 8;
+        i = i.wrapping_mul(0x0929_eb3f);
+        i ^= p >> 23;
+        i ^= (i & w) >> 1;
+        i = i.wrapping_mul(1 | p >> 27);
+        i = i.wrapping_mul(0x6935_fa69);
+        i ^= (i & w) >> 11;
+        i = i.wrapping_mul(0x74dc_b303);
+        i ^= (i & w) >> 2;
+        i = i.wrapping_mul(0x9e50_1cc3);
+        i ^= (i & w) >> 2;
+        i = i.wrapping_mul(0xc860_a3df);
+        i &= w;
+        i ^= i >> 5;
+        if i < l {
+            break;
+        }
+    }
+    (i.wrapping_add(p)) % l
 }
 
 /// Sample dimension ids: which Cranley-Patterson offset
@@ -150,10 +203,14 @@ pub mod dim {
     pub const CAP_BRDF: u32 = 8;
     /// prefiltered: the caps' BRDF-strategy lobe choice (one offset in x).
     pub const CAP_LOBE: u32 = 9;
+    /// reference: the order of the environment strategy's points ([`super::permute`]).
+    pub const ENV_ORDER: u32 = 10;
+    /// reference: the order of the BRDF strategy's points.
+    pub const BRDF_ORDER: u32 = 11;
 
     /// Every id with its name, in order: what a shader generator writes out
     /// (e.g. `const SAMPLING_DIM_DIFFUSE: u32 = 1u;`).
-    pub const ALL: [(&str, u32); 9] = [
+    pub const ALL: [(&str, u32); 11] = [
         ("DIFFUSE", DIFFUSE),
         ("SPECULAR", SPECULAR),
         ("ENV_DIR", ENV_DIR),
@@ -163,6 +220,8 @@ pub mod dim {
         ("CAP_DIR", CAP_DIR),
         ("CAP_BRDF", CAP_BRDF),
         ("CAP_LOBE", CAP_LOBE),
+        ("ENV_ORDER", ENV_ORDER),
+        ("BRDF_ORDER", BRDF_ORDER),
     ];
 }
 
@@ -451,6 +510,23 @@ pub fn half_to_light_pdf(pdf_h: f32, v_dot_h: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn permute_is_a_permutation_and_depends_on_its_key() {
+        for l in [1u32, 2, 3, 7, 64, 100, 1000, 1024] {
+            for p in [0u32, 1, 0xdead_beef, 12345] {
+                let mut seen = vec![false; l as usize];
+                for i in 0..l {
+                    let j = permute(i, l, p) as usize;
+                    assert!(j < l as usize && !seen[j], "l {l} p {p}: {i} → {j} twice or outside");
+                    seen[j] = true;
+                }
+            }
+        }
+        let order = |p| (0..64).map(|i| permute(i, 64, p)).collect::<Vec<_>>();
+        assert_ne!(order(1), order(2));
+        assert_ne!(order(1), (0..64).collect::<Vec<_>>());
+    }
 
     #[test]
     fn subpixel_plan_starts_at_the_centre_and_seeds_spread_it() {

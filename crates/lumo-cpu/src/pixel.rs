@@ -25,7 +25,8 @@ use lumo_core::estimate::prefiltered::{self, PrefilteredIbl};
 use lumo_core::estimate::{coat_mirror, mc, punctual, reference, Mode};
 use lumo_core::glam::{Vec2, Vec3};
 use lumo_core::sampling::{
-    cranley_patterson, hammersley, pcg_hash, pixel_rotation, radical_inverse, radical_inverse_base2, sobol_dim2, Rng,
+    cranley_patterson, hammersley, pcg_hash, permute, pixel_hash, pixel_rotation, radical_inverse,
+    radical_inverse_base2, sobol_dim2, Rng,
 };
 use lumo_core::scene::{HitObject, Scene};
 
@@ -165,13 +166,18 @@ pub fn render_pixel(ctx: &PixelContext, candidates: &[usize], x: usize, y: usize
             // vertex: even samples draw from the environment, odd ones from
             // the BRDF (balance heuristic with c_env = n_env/N) — both from
             // the BRDF where the hit's lobe is a near-delta one
-            // (reference::env_fraction). Each
-            // strategy's j-th sample takes its direction from the j-th point
-            // of the (0, 2)-sequence (Φ₂(j), Sobol₂(j)) and its lobe choice
-            // from Φ₃(j), all Cranley-Patterson rotated per pixel and
-            // strategy: every sample is uniformly distributed (unbiased) and
-            // each strategy's samples are stratified. Sub-pixel positions: the
-            // Halton (3, 5) points of j. Later vertices: crate::path.
+            // (reference::env_fraction). Each strategy's j-th sample takes
+            // its direction from point π(j) of the (0, 2)-sequence (Φ₂, Sobol₂)
+            // and its lobe choice from Φ₃(π(j)), π a per-pixel random
+            // permutation of the strategy's count (sampling::permute: the
+            // points' set is unchanged, their pairing with the positions
+            // decorrelated — with π the identity, the Halton positions' and
+            // the base-2 directions' digits of one index correlate, and the
+            // noise at equal samples was up to 3× the variance), all
+            // Cranley-Patterson rotated per pixel and strategy: every sample
+            // is uniformly distributed (unbiased) and each strategy's
+            // samples are stratified. Sub-pixel positions: the Halton (3, 5)
+            // points of j. Later vertices: crate::path.
             let n = settings.reference_spp.max(1);
             let env_ok = env.sampler.is_valid();
             let n_env = if env_ok { n.div_ceil(2) } else { 0 };
@@ -179,6 +185,10 @@ pub fn render_pixel(ctx: &PixelContext, candidates: &[usize], x: usize, y: usize
             let r_env = pixel_rotation(seed, xu, yu, dim::ENV_DIR);
             let r_brdf = pixel_rotation(seed, xu, yu, dim::BRDF_DIR);
             let r_lobe = pixel_rotation(seed, xu, yu, dim::LOBE).x;
+            let (o_env, o_brdf) = (
+                pixel_hash(seed, xu, yu, dim::ENV_ORDER),
+                pixel_hash(seed, xu, yu, dim::BRDF_ORDER),
+            );
             let tracer = ctx.tracer.expect("the reference mode traces with a BVH");
             let paths = PathContext {
                 tracer,
@@ -201,6 +211,16 @@ pub fn render_pixel(ctx: &PixelContext, candidates: &[usize], x: usize, y: usize
                         let here_env = env_ok && reference::env_fraction(env, &s.sp, s.sf.v.z) > 0.0;
                         let use_env = here_env && k % 2 == 0;
                         let (c_env, i) = if here_env { (c_env, j) } else { (0.0, k) };
+                        // Padding: each strategy's points in a per-pixel
+                        // random order over the positions (sampling::permute).
+                        let (m, key) = if !here_env {
+                            (n, o_brdf)
+                        } else if use_env {
+                            (n_env, o_env)
+                        } else {
+                            (n - n_env, o_brdf)
+                        };
+                        let i = permute(i, m, key);
                         let p = Vec2::new(radical_inverse_base2(i), sobol_dim2(i));
                         let u = cranley_patterson(p, if use_env { r_env } else { r_brdf });
                         let lobe = wrap01(radical_inverse::<3>(i) + r_lobe);

@@ -23,7 +23,14 @@ use lumo_core::scene::{Hit, HitObject, Scene, RAY_T_MIN};
 pub struct Tracer<'a> {
     pub scene: &'a Scene,
     accel: Accel,
+    /// Spheres only, and few: rays test each sphere, not the BVH (the same
+    /// exact sphere test, so the same hits; a BVH traversal costs more than
+    /// a handful of sphere tests — 7 % of a one-sphere reference render).
+    direct: bool,
 }
+
+/// The most spheres a scene without meshes traces directly.
+const DIRECT_SPHERES: usize = 8;
 
 impl<'a> Tracer<'a> {
     pub fn new(scene: &'a Scene) -> Tracer<'a> {
@@ -35,6 +42,7 @@ impl<'a> Tracer<'a> {
         Tracer {
             scene,
             accel: Accel::build_with(scene, quality),
+            direct: scene.meshes.is_empty() && scene.spheres.len() <= DIRECT_SPHERES,
         }
     }
 
@@ -72,6 +80,9 @@ impl<'a> Tracer<'a> {
 
     /// The nearest surface along o + t d (d unit), t > [`RAY_T_MIN`].
     pub fn hit(&self, o: Vec3, d: Vec3, seed: u32) -> Option<Hit> {
+        if self.direct {
+            return self.scene.intersect(o, d);
+        }
         self.accel
             .closest(self.scene, o, d, RAY_T_MIN, f32::INFINITY, &mut |c| {
                 self.accept(c, seed)
@@ -80,6 +91,13 @@ impl<'a> Tracer<'a> {
 
     /// Whether nothing lies along o + t d for t in (RAY_T_MIN, dist).
     pub fn clear(&self, o: Vec3, d: Vec3, dist: f32, seed: u32) -> bool {
+        if self.direct {
+            return !self
+                .scene
+                .spheres
+                .iter()
+                .any(|s| s.intersect(o, d, RAY_T_MIN).is_some_and(|t| t < dist));
+        }
         !self
             .accel
             .occluded(self.scene, o, d, RAY_T_MIN, dist, &mut |c| self.accept(c, seed))

@@ -14,7 +14,9 @@ use lumo_core::image::Image;
 use lumo_core::light::Light;
 use lumo_core::material::Material;
 use lumo_core::metrics::compare;
-use lumo_core::sampling::{cranley_patterson, dim, pixel_rotation, radical_inverse, radical_inverse_base2, sobol_dim2};
+use lumo_core::sampling::{
+    cranley_patterson, dim, permute, pixel_hash, pixel_rotation, radical_inverse, radical_inverse_base2, sobol_dim2,
+};
 use lumo_core::scene::{Scene, Sphere};
 use lumo_cpu::{render, RenderSettings};
 
@@ -218,11 +220,15 @@ fn one_bounce_on_a_lone_sphere_is_the_estimator_without_visibility() {
                     Some(h) => {
                         let sp = scene.materials[0].1.at(Vec2::ZERO, scene.brdf);
                         let sf = ShadingFrame::new(h.normal, -d);
+                        // Each strategy's points in the pixel's order (the
+                        // material is not a near-delta lobe: n/2 of each).
+                        let key = pixel_hash(0, x, y, if use_env { dim::ENV_ORDER } else { dim::BRDF_ORDER });
+                        let i = permute(j, n / 2, key);
                         let u = cranley_patterson(
-                            Vec2::new(radical_inverse_base2(j), sobol_dim2(j)),
+                            Vec2::new(radical_inverse_base2(i), sobol_dim2(i)),
                             if use_env { r_env } else { r_brdf },
                         );
-                        let lobe = (radical_inverse::<3>(j) + r_lobe).fract();
+                        let lobe = (radical_inverse::<3>(i) + r_lobe).fract();
                         acc += reference::sample_strategy(&env, &sp, &sf, use_env, 0.5, lobe, u);
                     }
                 }

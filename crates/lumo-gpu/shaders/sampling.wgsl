@@ -75,8 +75,52 @@ fn sampling_u32_to_unit(x: u32) -> f32 {
 // Per-pixel Cranley-Patterson offset for sample dimension pair `dim`,
 // deterministic in (seed, pixel, dim).
 fn sampling_pixel_rotation(seed: u32, x: u32, y: u32, dim: u32) -> vec2<f32> {
-    let h = sampling_pcg_hash(seed ^ sampling_pcg_hash(x ^ sampling_pcg_hash(y ^ sampling_pcg_hash(dim))));
+    let h = sampling_pixel_hash(seed, x, y, dim);
     return vec2<f32>(sampling_u32_to_unit(h), sampling_u32_to_unit(sampling_pcg_hash(h)));
+}
+
+// pixel_hash: 32 random bits per (seed, pixel, dimension id).
+fn sampling_pixel_hash(seed: u32, x: u32, y: u32, dim: u32) -> u32 {
+    return sampling_pcg_hash(seed ^ sampling_pcg_hash(x ^ sampling_pcg_hash(y ^ sampling_pcg_hash(dim))));
+}
+
+// permute: element i of a pseudo-random permutation of [0, l) chosen by p
+// (Kensler 2013, "Correlated Multi-Jittered Sampling"; cycle-walking).
+fn sampling_permute(i_in: u32, l: u32, p: u32) -> u32 {
+    if l <= 1u {
+        return 0u;
+    }
+    var w = l - 1u;
+    w |= w >> 1u;
+    w |= w >> 2u;
+    w |= w >> 4u;
+    w |= w >> 8u;
+    w |= w >> 16u;
+    var i = i_in;
+    loop {
+        i ^= p;
+        i *= 0xe170893du;
+        i ^= p >> 16u;
+        i ^= (i & w) >> 4u;
+        i ^= p >> 8u;
+        i *= 0x0929eb3fu;
+        i ^= p >> 23u;
+        i ^= (i & w) >> 1u;
+        i *= 1u | (p >> 27u);
+        i *= 0x6935fa69u;
+        i ^= (i & w) >> 11u;
+        i *= 0x74dcb303u;
+        i ^= (i & w) >> 2u;
+        i *= 0x9e501cc3u;
+        i ^= (i & w) >> 2u;
+        i *= 0xc860a3dfu;
+        i &= w;
+        i ^= i >> 5u;
+        if i < l {
+            break;
+        }
+    }
+    return (i + p) % l;
 }
 
 // Orthonormal frame around a unit normal (Duff et al. 2017).

@@ -410,6 +410,8 @@ pub fn constants() -> Vec<(&'static str, ConstValue)> {
         ("SAMPLING_DIM_CAP_DIR", U32(dim::CAP_DIR)),
         ("SAMPLING_DIM_CAP_BRDF", U32(dim::CAP_BRDF)),
         ("SAMPLING_DIM_CAP_LOBE", U32(dim::CAP_LOBE)),
+        ("SAMPLING_DIM_ENV_ORDER", U32(dim::ENV_ORDER)),
+        ("SAMPLING_DIM_BRDF_ORDER", U32(dim::BRDF_ORDER)),
         ("SCENE_T_MIN", F32(RAY_T_MIN)),
         ("LIGHT_DISTANCE_FAR", F32(lumo_core::light::DISTANCE_FAR)),
         ("TEXTURE_WRAP_REPEAT", U32(mt::wrap_tag(Wrap::Repeat))),

@@ -94,14 +94,22 @@ fn shade_reference(sp: SurfacePoint, sf: ShadingFrame, px: vec2<u32>, p: vec3<f3
         }
         w = f32(globals.plan_count);
     }
+    // lumo-cpu's plan pads the strategies: the j-th sample takes point
+    // π(j) of its strategy's points, π a per-pixel permutation of their
+    // count (sampling_permute; pixel.rs).
+    let o_e = sampling_pixel_hash(globals.seed, px.x, px.y, SAMPLING_DIM_ENV_ORDER);
+    let o_b = sampling_pixel_hash(globals.seed, px.x, px.y, SAMPLING_DIM_BRDF_ORDER);
+    let plan = globals.plan_count > 0u;
     var sum = vec3<f32>(0.0);
-    for (var i = first; i < first + count_e; i++) {
+    for (var k = first; k < first + count_e; k++) {
+        let i = select(k, sampling_permute(k, ne, o_e), plan);
         let q = shade_reference_point(i, ne);
         let s = importance_sample(globals.env, sampling_cranley_patterson(q, rot_e));
         let d = environment_to_world(s.dir, globals.cos_rot, globals.sin_rot);
         sum += shade_reference_term(sp, sf, d, n_env, n_brdf, p, n);
     }
-    for (var i = first_b; i < first_b + count_b; i++) {
+    for (var k = first_b; k < first_b + count_b; k++) {
+        let i = select(k, sampling_permute(k, nb, o_b), plan);
         let q = shade_reference_point(i, nb);
         let choose = sampling_wrap_unit(sampling_radical_inverse3(i) + rot_l);
         let l = reference_brdf_sample(sp, sf.v, choose, sampling_cranley_patterson(q, rot_b));
