@@ -264,6 +264,11 @@ pub fn run(opts: &ReferenceBench) -> Result<(), String> {
     if !opts.maps.is_dir() {
         return Err(format!("{}: not a folder of environment maps", opts.maps.display()));
     }
+    // Every map first: a missing one is an error before any output.
+    let maps = CASES
+        .iter()
+        .map(|c| c.map_path(opts.maps))
+        .collect::<Result<Vec<_>, _>>()?;
     let mitsuba = match opts.mitsuba {
         None => {
             crate::outln!("mitsuba: skipped (give --mitsuba PYTHON; bench/mitsuba/install.sh sets one up)");
@@ -300,11 +305,10 @@ pub fn run(opts: &ReferenceBench) -> Result<(), String> {
         "speed ×"
     );
     let mut speeds = Vec::new();
-    for case in &CASES {
-        let env_path = case.map_path(opts.maps)?;
-        let (l, ids) = lumo_case(case, &env_path, opts)?;
+    for (case, env_path) in CASES.iter().zip(&maps) {
+        let (l, ids) = lumo_case(case, env_path, opts)?;
         let mts = match mitsuba {
-            Some(py) => Some(mitsuba_case(case, &env_path, py, opts, &ids)?),
+            Some(py) => Some(mitsuba_case(case, env_path, py, opts, &ids)?),
             None => None,
         };
         let (mts_cols, ratio) = match &mts {

@@ -287,6 +287,20 @@ fn bad_output_and_numbers() {
 }
 
 #[test]
+fn bench_reference_refuses_a_bad_maps_folder_in_one_line() {
+    let d = scratch("benchref");
+    let o = lumo(&d, &["bench", "--reference", "no/such/maps"]);
+    assert_fails(&o, &["no/such/maps", "not a folder"], &d);
+    // A folder without the cases' maps: named before anything renders.
+    std::fs::create_dir_all(d.join("maps")).unwrap();
+    let o = lumo(&d, &["bench", "--reference", "maps"]);
+    assert_fails(&o, &["maps", "interior.exr"], &d);
+    assert!(o.stdout.is_empty(), "{}", String::from_utf8_lossy(&o.stdout));
+    let o = lumo(&d, &["bench", "--reference", "maps", "--reference-spp", "0"]);
+    assert_fails(&o, &["--reference-spp"], &d);
+}
+
+#[test]
 fn info_reads_the_dwab_map() {
     let d = scratch("info");
     let map = Path::new(env!("CARGO_MANIFEST_DIR")).join("../lumo-io/tests/data/studio_dwab.exr");

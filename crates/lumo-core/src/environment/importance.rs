@@ -2,8 +2,8 @@
 //! density proportional to what the reference integrates: the map's
 //! *bilinear* radiance (the ground-truth lookup, `Equirect::bilinear`),
 //! as Mitsuba 3's environment emitter does (a continuous 2-D warp of the
-//! bilinear luminance; PBR 4th ed. §A.5.3 / §12.5 for the piecewise-
-//! bilinear distribution).
+//! bilinear luminance; the linear and bilinear inversions are those of
+//! PBR 4th ed.'s `SampleLinear` / `SampleBilinear`).
 //!
 //! The bilinear lookup interpolates between texel centres (u wraps, v
 //! clamps), so the luminance is bilinear on *patches* whose corners are
@@ -33,9 +33,11 @@
 //! Against the piecewise-constant texel distribution it replaces (each
 //! texel weighted by its 3×3 neighbourhood's maximum, so that the pdf was
 //! positive wherever the bilinear radiance is), the ratio radiance / pdf is
-//! now constant over the whole map but for the sin θ factor's curvature
-//! inside a band: a small source is no longer sampled over a 3×3-dilated
-//! footprint (9× its area for one hot texel).
+//! now constant over the whole map but for sin θ being interpolated with
+//! the luminance inside a band (a drift of ~Δθ·cot θ times the luminance's
+//! relative change across the band; large only in the two rows next to a
+//! pole): a small source is no longer sampled over a 3×3-dilated footprint
+//! (9× its area for one hot texel).
 
 use super::cdf::{build_cdf, GuidedCdfs};
 use super::equirect::{dir_to_uv, uv_to_dir, Equirect};
