@@ -64,6 +64,7 @@ impl<'a> PixelContext<'a> {
 }
 
 /// A camera sample's first surface, or the background it sees.
+#[derive(Clone, Copy)]
 enum Primary {
     Surface(Shade, bool),
     Background(Vec3),
@@ -197,11 +198,21 @@ pub fn render_pixel(ctx: &PixelContext, candidates: &[usize], x: usize, y: usize
             };
             let pixel_index = (yu as u64) * scene.width as u64 + xu as u64;
             let mut acc = Vec3::ZERO;
+            // Both strategies' j-th samples share sub-pixel point j (so each
+            // strategy sees a whole stratified set of positions): its camera
+            // ray is traced and shaded once for the pair.
+            let mut shared: Option<(u32, Primary)> = None;
             for k in 0..n {
                 let j = if env_ok { k / 2 } else { k };
-                // Both strategies' j-th samples share sub-pixel point j, so
-                // each strategy sees a whole stratified set of positions.
-                match primary(j) {
+                let hit = match shared {
+                    Some((sj, h)) if sj == j => h,
+                    _ => {
+                        let h = primary(j);
+                        shared = Some((j, h));
+                        h
+                    }
+                };
+                match hit {
                     Primary::Background(bg) => acc += bg,
                     Primary::Surface(s, mesh) => {
                         // Where the point's lobe gains nothing from the
