@@ -155,3 +155,58 @@ pub struct AdapterArgs {
     #[arg(long, value_enum, default_value_t = Adapter::Auto)]
     pub adapter: Adapter,
 }
+
+/// The viewer's interactive flags, one group for every front end that
+/// opens it: `lumo view` flattens it beside its scripted-run and adapter
+/// flags, and the browser page (crates/lumo-web) parses the same words from
+/// its `?args=`, so a page and a command given the same words show the same
+/// image. lumo-view turns it into a scene and settings
+/// (`lumo_view::config::scene_and_settings`).
+// The viewer's sample counts are per frame (a frame is redrawn, then
+// accumulated): the shared flags' help says so here.
+#[derive(Args, Debug)]
+#[command(
+    mut_arg("spp", |a| a.help(
+        "Samples per pixel per frame, each lobe of both estimators: N diffuse + N specular (mc), \
+         N environment + N BRDF (reference). Default 64; 8 on a software adapter"
+    )),
+    mut_arg("diffuse_spp", |a| a.help("Diffuse samples per pixel per frame (mc)")),
+    mut_arg("specular_spp", |a| a.help("Specular samples per pixel per frame (mc)")),
+    mut_arg("width", |a| a.help(
+        "Image width (default: the window's image area; scripted runs: the scene's; --bench: 1280)"
+    )),
+    mut_arg("height", |a| a.help("Image height (default: as --width; --bench: 720)")),
+)]
+pub struct ViewerArgs {
+    /// A built-in scene (spheres, layered, overlap), a TOML scene file, or an
+    /// environment (.hdr, .exr, .ktx2, or sky, white, axes) to show the
+    /// spheres scene under. Default: spheres on the built-in sky.
+    pub input: Option<String>,
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    #[command(flatten)]
+    pub sampling: SamplingArgs,
+    /// mc: accumulate frames (new sample rotations and sub-pixel positions,
+    /// unfiltered lookups: converges to the reference). The reference and
+    /// prefiltered modes always accumulate.
+    #[arg(long)]
+    pub progressive: bool,
+    /// Shade without the depth pre-pass.
+    #[arg(long)]
+    pub no_prepass: bool,
+    /// Accumulating estimators stop at this many samples per pixel (0: never).
+    #[arg(long, default_value_t = 1 << 16)]
+    pub target_spp: u64,
+    #[command(flatten)]
+    pub exposure: ExposureArgs,
+    /// Select this sphere (index in the scene's list) from the start.
+    #[arg(long)]
+    pub select: Option<usize>,
+}
+
+impl ViewerArgs {
+    /// Whether an image size was given (else the image follows the window).
+    pub fn sized(&self) -> bool {
+        self.scene.width.is_some() || self.scene.height.is_some()
+    }
+}

@@ -108,6 +108,46 @@ pub fn load_image(source: &EnvSource) -> Result<(Image, usize), String> {
     Ok((img, bad))
 }
 
+/// An environment file's bytes already in memory (a file a browser page
+/// was given, by the file picker or a drop), named `name` for messages and
+/// decoded by its extension as a file on disk is: `.hdr`, `.exr` (DWA
+/// included) as they are, a `.ktx2` cube's level 0 resampled to 4n × 2n.
+/// The source it becomes (`EnvSource::Image`), with the count of replaced
+/// texels.
+pub fn decode_file_bytes(name: &str, bytes: &[u8]) -> Result<(EnvSource, usize), String> {
+    let path = Path::new(name);
+    if !source::is_environment_file(path) {
+        return Err(format!("{name}: not an environment map (expected .hdr, .exr or .ktx2)"));
+    }
+    let (img, bad) = if source::has_extension(path, &["ktx2"]) {
+        let (cube, _) = lumo_io::ktx2::decode_ktx2_cube(bytes, path).map_err(|e| e.to_string())?;
+        let level0 = cube
+            .levels
+            .first()
+            .ok_or_else(|| format!("{name}: the cube map has no levels"))?;
+        let img = level0.to_equirect(
+            4 * level0.size,
+            2 * level0.size,
+            lumo_core::environment::CUBE_TO_EQUIRECT_SUBSAMPLES,
+        );
+        (img, 0)
+    } else if source::has_extension(path, &["ktx"]) {
+        return Err(format!(
+            "{name}: KTX 1 cube maps are read from files only (convert it to .ktx2)"
+        ));
+    } else {
+        lumo_io::image_file::decode_linear_image(bytes, path).map_err(|e| e.to_string())?
+    };
+    if img.width == 0 || img.height == 0 {
+        return Err(format!("{name}: the image is empty"));
+    }
+    let source = EnvSource::Image {
+        name: name.to_string(),
+        image: std::sync::Arc::new(img),
+    };
+    Ok((source, bad))
+}
+
 /// The environment `spec` describes: an equirect (file or built-in), or
 /// the level 0 of a KTX2 cube map, rotated and scaled as the spec says.
 pub fn load(spec: &EnvironmentSpec) -> Result<Loaded, String> {

@@ -6,55 +6,20 @@
 //! the viewer's own flags and prints the summary.
 
 use clap::Args;
-use lumo_app::args::{AdapterArgs, ExposureArgs, SamplingArgs, SceneArgs};
+use lumo_app::args::{AdapterArgs, ViewerArgs};
 use std::path::PathBuf;
 
-// The viewer's sample counts are per frame (a frame is redrawn, then
-// accumulated): the shared flags' help says so here.
 #[derive(Args, Debug)]
-#[command(
-    mut_arg("spp", |a| a.help(
-        "Samples per pixel per frame, each lobe of both estimators: N diffuse + N specular (mc), \
-         N environment + N BRDF (reference). Default 64; 8 on a software adapter"
-    )),
-    mut_arg("diffuse_spp", |a| a.help("Diffuse samples per pixel per frame (mc)")),
-    mut_arg("specular_spp", |a| a.help("Specular samples per pixel per frame (mc)")),
-    mut_arg("width", |a| a.help(
-        "Image width (default: the window's image area; scripted runs: the scene's; --bench: 1280)"
-    )),
-    mut_arg("height", |a| a.help("Image height (default: as --width; --bench: 720)")),
-)]
 pub struct ViewArgs {
-    /// A built-in scene (spheres, layered, overlap), a TOML scene file, or an
-    /// environment (.hdr, .exr, .ktx2, or sky, white, axes) to show the
-    /// spheres scene under. Default: spheres on the built-in sky.
-    pub input: Option<String>,
+    /// The interactive flags (lumo-view's group, the browser page's too).
     #[command(flatten)]
-    pub scene: SceneArgs,
-    #[command(flatten)]
-    pub sampling: SamplingArgs,
-    /// mc: accumulate frames (new sample rotations and sub-pixel positions,
-    /// unfiltered lookups: converges to the reference). The reference and
-    /// prefiltered modes always accumulate.
-    #[arg(long)]
-    pub progressive: bool,
-    /// Shade without the depth pre-pass.
-    #[arg(long)]
-    pub no_prepass: bool,
+    pub viewer: ViewerArgs,
     /// Count fragment-shader invocations per pixel for an exact overdraw
     /// ratio (slower; otherwise the adapter's pipeline statistics).
     #[arg(long)]
     pub count_overdraw: bool,
-    /// Accumulating estimators stop at this many samples per pixel (0: never).
-    #[arg(long, default_value_t = 1 << 16)]
-    pub target_spp: u64,
-    #[command(flatten)]
-    pub exposure: ExposureArgs,
     #[command(flatten)]
     pub adapter: AdapterArgs,
-    /// Select this sphere (index in the scene's list) from the start.
-    #[arg(long)]
-    pub select: Option<usize>,
     /// Scripted run: draw N renderer frames, write --screenshot, close.
     #[arg(long)]
     pub frames: Option<u32>,
@@ -80,29 +45,19 @@ pub struct ViewArgs {
 pub fn run(args: ViewArgs) -> Result<(), String> {
     use lumo_app::output::{self, OutputKind};
     use lumo_core::estimate::Mode;
-    use lumo_view::settings::ViewSettings;
 
-    let (mut scene, warnings) = lumo_view::config::input_scene(args.input.as_deref().unwrap_or("spheres"))?;
-    for w in &warnings {
-        eprintln!("lumo: warning: {w}");
-    }
-    let mut overrides = args.scene.overrides();
+    let v = &args.viewer;
+    let mut overrides = v.scene.overrides();
     if args.bench {
         // The benchmark's size (docs/benchmarks.md) unless one was given.
         overrides.width = overrides.width.or(Some(1280));
         overrides.height = overrides.height.or(Some(720));
     }
-    overrides.apply(&mut scene)?;
-    scene.camera.validate()?;
-    let mut settings = ViewSettings::from_args(&args.sampling, args.progressive, &args.exposure, scene.sensor)?;
-    settings.prepass = !args.no_prepass;
-    settings.count_overdraw = args.count_overdraw;
-    settings.target_spp = args.target_spp;
-    if let Some(i) = args.select {
-        if i >= scene.spheres.len() {
-            return Err(format!("--select {i}: the scene has {} spheres", scene.spheres.len()));
-        }
+    let (scene, mut settings, warnings) = lumo_view::config::scene_and_settings(v, overrides)?;
+    for w in &warnings {
+        eprintln!("lumo: warning: {w}");
     }
+    settings.count_overdraw = args.count_overdraw;
     if let Some(p) = &args.screenshot {
         output::check(p, &lumo_view::screenshot::SHOT_KINDS)?;
     }
@@ -128,10 +83,10 @@ pub fn run(args: ViewArgs) -> Result<(), String> {
     let report = lumo_view::run(lumo_view::ViewConfig {
         scene,
         settings,
-        follow_viewport: !scripted && args.scene.width.is_none() && args.scene.height.is_none(),
+        follow_viewport: !scripted && !v.sized(),
         adapter: args.adapter.adapter,
-        select: args.select,
-        auto_samples: !args.sampling.any_count(),
+        select: v.select,
+        auto_samples: !v.sampling.any_count(),
         script,
     })?;
     if let Some(e) = report.gpu_errors.first() {

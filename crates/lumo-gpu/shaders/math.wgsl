@@ -12,9 +12,13 @@ fn math_is_sign_negative(x: f32) -> bool {
     return (bitcast<u32>(x) & 0x80000000u) != 0u;
 }
 
-// f32::NEG_INFINITY (WGSL's constant expressions reject infinities).
+// f32::NEG_INFINITY. WGSL's constant expressions reject infinities, and
+// Chrome's compiler (Tint) evaluates bitcast<f32>(0xff800000u) as one and
+// refuses the shader: the bits come from a variable, so the value is made
+// at run time.
 fn math_neg_infinity() -> f32 {
-    return bitcast<f32>(0xff800000u);
+    var bits = 0xff800000u;
+    return bitcast<f32>(bits);
 }
 
 // f32::powi(x, 5) as LLVM expands it: x · (x²)².

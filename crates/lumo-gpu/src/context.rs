@@ -180,13 +180,32 @@ impl GpuContext {
     /// connection when there will be a window (GLES needs it to present;
     /// Vulkan, Metal and D3D12 ignore it).
     pub fn instance(display: Option<Box<dyn wgpu::wgt::WgpuHasDisplayHandle>>) -> wgpu::Instance {
-        let mut desc = wgpu::InstanceDescriptor {
-            backends: wgpu::Backends::PRIMARY,
-            ..wgpu::InstanceDescriptor::new_without_display_handle()
-        }
-        .with_env();
+        let mut desc = Self::instance_descriptor();
         desc.display = display;
         wgpu::Instance::new(desc)
+    }
+
+    /// The backends a context may open: Vulkan, Metal and D3D12 natively
+    /// (`WGPU_BACKEND` overrides); in a browser WebGPU, else WebGL2
+    /// (wgpu's GL backend), whichever the page has.
+    fn instance_descriptor() -> wgpu::InstanceDescriptor {
+        let backends = if cfg!(target_arch = "wasm32") {
+            wgpu::Backends::BROWSER_WEBGPU | wgpu::Backends::GL
+        } else {
+            wgpu::Backends::PRIMARY
+        };
+        wgpu::InstanceDescriptor {
+            backends,
+            ..wgpu::InstanceDescriptor::new_without_display_handle()
+        }
+        .with_env()
+    }
+
+    /// The instance a browser page uses: WebGPU where the browser gives an
+    /// adapter (asking is asynchronous, hence this twin of
+    /// [`GpuContext::instance`]), else WebGL2.
+    pub async fn instance_for_web() -> wgpu::Instance {
+        wgpu::util::new_instance_with_webgpu_detection(Self::instance_descriptor()).await
     }
 
     /// Open the adapter `pref` asks for, headless.
@@ -200,12 +219,23 @@ impl GpuContext {
     /// `surface` (a window's), with the same feature requests as
     /// [`GpuContext::new`]. `instance` must be the one `surface` was made
     /// from: an adapter is only compatible with surfaces of its instance.
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn for_surface(
         instance: wgpu::Instance,
         surface: &wgpu::Surface<'_>,
         pref: Adapter,
     ) -> Result<GpuContext, GpuError> {
-        let all = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
+        pollster::block_on(Self::for_surface_async(instance, surface, pref))
+    }
+
+    /// [`GpuContext::for_surface`] as a future: what a browser page awaits
+    /// (it cannot block), and what the desktop blocks on.
+    pub async fn for_surface_async(
+        instance: wgpu::Instance,
+        surface: &wgpu::Surface<'_>,
+        pref: Adapter,
+    ) -> Result<GpuContext, GpuError> {
+        let all = instance.enumerate_adapters(wgpu::Backends::all()).await;
         let any = !all.is_empty();
         let adapters: Vec<wgpu::Adapter> = all.into_iter().filter(|a| a.is_surface_supported(surface)).collect();
         if any && adapters.is_empty() {
@@ -213,24 +243,34 @@ impl GpuContext {
                 "no graphics adapter can present to this window".into(),
             ));
         }
-        Self::open(instance, adapters, pref)
+        Self::open_async(instance, adapters, pref).await
     }
 
     /// Choose among `adapters` ([`choose_adapter`]) and open a device with
     /// the optional features it has ([`GrantedFeatures`]).
     fn open(instance: wgpu::Instance, adapters: Vec<wgpu::Adapter>, pref: Adapter) -> Result<GpuContext, GpuError> {
+        pollster::block_on(Self::open_async(instance, adapters, pref))
+    }
+
+    async fn open_async(
+        instance: wgpu::Instance,
+        adapters: Vec<wgpu::Adapter>,
+        pref: Adapter,
+    ) -> Result<GpuContext, GpuError> {
         let types: Vec<wgpu::DeviceType> = adapters.iter().map(|a| a.get_info().device_type).collect();
         let index = choose_adapter(&types, pref)?;
         let adapter = adapters.into_iter().nth(index).ok_or(GpuError::NoAdapter)?;
         let info = adapter.get_info();
         let (required_features, features) = GrantedFeatures::wanted(adapter.features());
-        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-            label: Some("lumo"),
-            required_features,
-            required_limits: adapter.limits(),
-            ..Default::default()
-        }))
-        .map_err(|e| GpuError::RequestDevice(e.to_string()))?;
+        let (device, queue) = adapter
+            .request_device(&wgpu::DeviceDescriptor {
+                label: Some("lumo"),
+                required_features,
+                required_limits: adapter.limits(),
+                ..Default::default()
+            })
+            .await
+            .map_err(|e| GpuError::RequestDevice(e.to_string()))?;
         Ok(GpuContext {
             instance,
             adapter,
@@ -252,6 +292,32 @@ impl GpuContext {
             "{} ({:?}, {:?})",
             self.info.name, self.info.device_type, self.info.backend
         )
+    }
+}
+
+/// The error `scope` caught (pipeline creation's validation, say), as a
+/// line. On the desktop the answer is waited for. A browser answers with
+/// a promise that only resolves once control returns to its event loop,
+/// which blocking would never do: there the error is written to the
+/// console when it arrives (and the device's uncaptured-error handler
+/// sees what later use of the broken object causes), and `None` is
+/// returned now.
+pub fn scope_error(scope: wgpu::ErrorScopeGuard) -> Option<String> {
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        pollster::block_on(scope.pop()).map(|e| e.to_string())
+    }
+    #[cfg(target_arch = "wasm32")]
+    {
+        // Popped now (scopes pop in reverse order of their pushes), the
+        // answer awaited later.
+        let answer = scope.pop();
+        wasm_bindgen_futures::spawn_local(async move {
+            if let Some(e) = answer.await {
+                web_sys::console::error_1(&format!("lumo: GPU error: {e}").into());
+            }
+        });
+        None
     }
 }
 

@@ -101,7 +101,7 @@ impl Display {
             multiview_mask: None,
             cache: None,
         });
-        if let Some(e) = pollster::block_on(scope.pop()) {
+        if let Some(e) = crate::context::scope_error(scope) {
             return Err(GpuError::Render(format!("display pipeline for {target_format:?}: {e}")));
         }
         Ok(Display {

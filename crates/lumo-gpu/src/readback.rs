@@ -42,6 +42,13 @@ pub fn render_target(
 /// Map a `MAP_READ` buffer and copy its whole contents out (waits for the
 /// GPU to finish everything submitted before).
 pub fn read_buffer(ctx: &GpuContext, buf: &wgpu::Buffer) -> Result<Vec<u8>, GpuError> {
+    // A browser maps buffers when its event loop runs, never inside a
+    // call: there is nothing to wait on, so say so instead of hanging.
+    if cfg!(target_arch = "wasm32") {
+        return Err(GpuError::Render(
+            "reading GPU results back is not available in a browser page (mapping is asynchronous there)".into(),
+        ));
+    }
     let (tx, rx) = std::sync::mpsc::channel();
     buf.map_async(wgpu::MapMode::Read, .., move |r| {
         // The receiver lives until the poll below returns.

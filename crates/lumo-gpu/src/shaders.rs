@@ -509,8 +509,17 @@ fn shadowing_const_name(s: Shadowing) -> &'static str {
 
 /// A WGSL f32 literal that parses back to exactly `x` (Rust's shortest
 /// round-trip decimal with the `f` suffix; tests/validate.rs checks the bits).
+/// Where that decimal lies beyond `x` in magnitude and beyond the f32 range
+/// (f32::MAX's shortest form, 3.4028235e38, is above f32::MAX), the exact
+/// decimal of `x` instead: naga rounds such a literal to f32::MAX, but
+/// Chrome's WGSL compiler (Tint) refuses it as "cannot be represented as
+/// f32", which would break every shader in a browser page.
 fn f32_literal(x: f32) -> String {
-    format!("{x:?}f")
+    let short = format!("{x:?}");
+    match short.parse::<f64>() {
+        Ok(d) if d.abs() > f32::MAX as f64 => format!("{:?}f", x as f64),
+        _ => format!("{short}f"),
+    }
 }
 
 /// The generated prelude: every [`constants`] entry as a WGSL `const`.

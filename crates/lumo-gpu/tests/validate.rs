@@ -37,7 +37,21 @@ fn literal_f32(module: &naga::Module, h: naga::Handle<Expression>) -> f32 {
 
 #[test]
 fn prelude_constants_equal_the_rust_values() {
-    let (module, _) = shaders::validate(&shaders::prelude()).expect("prelude validates");
+    // Chrome's WGSL compiler (Tint) refuses an f32 literal whose decimal
+    // value lies beyond f32::MAX even where it would round to it (naga
+    // accepts it): every literal's decimal must be in range as written.
+    let prelude = shaders::prelude();
+    for lit in prelude
+        .split(|c: char| !(c.is_ascii_alphanumeric() || c == '.' || c == '-' || c == '+'))
+        .filter_map(|w| w.strip_suffix('f'))
+        .filter_map(|w| w.parse::<f64>().ok())
+    {
+        assert!(
+            lit.abs() <= f32::MAX as f64,
+            "prelude literal {lit:e} is beyond f32::MAX as written"
+        );
+    }
+    let (module, _) = shaders::validate(&prelude).expect("prelude validates");
     let expected = shaders::constants();
     assert_eq!(module.constants.len(), expected.len());
     for (name, value) in expected {

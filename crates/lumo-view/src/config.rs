@@ -102,6 +102,29 @@ pub fn input_scene(input: &str) -> Result<(Scene, Vec<String>), String> {
     lumo_app::scene::load(t).map(|l| (l.scene, l.warnings))
 }
 
+/// The scene and the settings the viewer's flags (lumo-app's
+/// `ViewerArgs`, `lumo view`'s and the browser page's) ask for: the input
+/// ([`input_scene`], default the spheres) with `overrides` (the scene
+/// flags', possibly adjusted by the front end), its camera checked, and the
+/// estimator, pre-pass, target and exposure. Also the scene's warnings.
+pub fn scene_and_settings(
+    args: &lumo_app::args::ViewerArgs,
+    overrides: lumo_app::scene::Overrides,
+) -> Result<(Scene, ViewSettings, Vec<String>), String> {
+    let (mut scene, warnings) = input_scene(args.input.as_deref().unwrap_or("spheres"))?;
+    overrides.apply(&mut scene)?;
+    scene.camera.validate()?;
+    let mut settings = ViewSettings::from_args(&args.sampling, args.progressive, &args.exposure, scene.sensor)?;
+    settings.prepass = !args.no_prepass;
+    settings.target_spp = args.target_spp;
+    if let Some(i) = args.select {
+        if i >= scene.spheres.len() {
+            return Err(format!("--select {i}: the scene has {} spheres", scene.spheres.len()));
+        }
+    }
+    Ok((scene, settings, warnings))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -5,6 +5,10 @@
 //! and lumo-io's, exactly as `lumo render` meets them; this crate holds
 //! what only a window needs.
 //!
+//! - [`background`]: jobs off the window's thread (a thread, or at once
+//!   in a browser page without threads).
+//! - [`given`]: files handed over as bytes (a page's picker or drop):
+//!   an environment or a glTF model.
 //! - [`config`]: what a front end hands the viewer and gets back (the
 //!   configuration, the scripted run, the report), and `INPUT` as a scene
 //!   or an environment.
@@ -21,7 +25,9 @@
 //! - `app`: the winit application — window and device, frames, scripted
 //!   runs and the benchmark, captures.
 
+pub mod background;
 pub mod config;
+pub mod given;
 pub mod orbit;
 pub mod pick;
 pub mod screenshot;
@@ -33,5 +39,8 @@ pub mod ui;
 mod app;
 mod fonts;
 
+#[cfg(not(target_arch = "wasm32"))]
 pub use app::run;
+#[cfg(target_arch = "wasm32")]
+pub use app::{give_file, run_web};
 pub use config::{BenchResult, Report, Script, ViewConfig, SOFTWARE_SAMPLES_PER_FRAME};

@@ -103,13 +103,10 @@ impl ShadingData {
         let (tx, rx) = mpsc::channel();
         let brdf = scene.brdf;
         let (env, scene) = (self.env.clone(), scene.clone());
-        std::thread::Builder::new()
-            .name("lumo-ibl-bake".into())
-            .spawn(move || {
-                // A newer environment may have made this bake moot.
-                let _ = tx.send(lumo_cpu::bake::bake_ibl(&scene, &env, &|_| {}));
-            })
-            .map_err(|e| format!("cannot start the bake thread: {e}"))?;
+        crate::background::spawn("lumo-ibl-bake", move || {
+            // A newer environment may have made this bake moot.
+            let _ = tx.send(lumo_cpu::bake::bake_ibl(&scene, &env, &|_| {}));
+        })?;
         self.bake = Some((self.generation, brdf, rx));
         Ok(())
     }

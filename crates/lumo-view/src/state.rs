@@ -200,17 +200,17 @@ impl ViewerState {
         };
         let (tx, rx) = mpsc::channel();
         let job = spec.clone();
-        let spawned = std::thread::Builder::new().name("lumo-env-load".into()).spawn(move || {
+        let spawned = crate::background::spawn("lumo-env-load", move || {
             // The receiver may be gone (a newer load replaced it):
             // nothing to tell then.
             let _ = tx.send(environment::load(&job));
         });
         match spawned {
-            Ok(_) => {
+            Ok(()) => {
                 self.info(format!("loading {}", source::label(&spec.source)));
                 self.pending = Some(PendingLoad { spec, rx });
             }
-            Err(e) => self.error(format!("cannot start the loader thread: {e}")),
+            Err(e) => self.error(e),
         }
     }
 

@@ -13,6 +13,13 @@ use crate::GpuContext;
 use lumo_core::estimate::Mode;
 use wgpu::util::DeviceExt;
 
+/// The background draw counts the uncovered pixels with an occlusion query
+/// (the overdraw statistics). Not in a browser: wgpu 30's WebGPU backend
+/// drops the pass descriptor's `occlusion_query_set`, so the browser
+/// refuses the pass, and a page cannot read the answer back synchronously
+/// anyway (lumo-gpu's readback).
+const OCCLUSION_QUERY: bool = !cfg!(target_arch = "wasm32");
+
 /// The frame's sub-pixel offset from the pixel centre: lumo-core's
 /// `subpixel_offset(k, seed)` (the one sub-pixel plan, lumo-cpu's sample
 /// k's position) − ½, so frame 0 of seed 0 samples the centre as render_mc
@@ -163,7 +170,7 @@ impl Renderer {
                     stencil_ops: None,
                 }),
                 timestamp_writes: begin_ts(!prepass),
-                occlusion_query_set: Some(&q.occlusion),
+                occlusion_query_set: OCCLUSION_QUERY.then_some(&q.occlusion),
                 multiview_mask: None,
             });
             pass.set_bind_group(0, &d.bind, &[]);
@@ -202,10 +209,14 @@ impl Renderer {
             if q.statistics.is_some() {
                 pass.end_pipeline_statistics_query();
             }
-            pass.begin_occlusion_query(0);
+            if OCCLUSION_QUERY {
+                pass.begin_occlusion_query(0);
+            }
             pass.set_pipeline(&self.pipelines.background);
             pass.draw(0..3, 0..1);
-            pass.end_occlusion_query();
+            if OCCLUSION_QUERY {
+                pass.end_occlusion_query();
+            }
         }
         {
             let next = 1 - self.current;
@@ -239,7 +250,9 @@ impl Renderer {
         if let Some(qs) = &q.statistics {
             enc.resolve_query_set(qs, 0..1, &q.resolve, RESOLVE_STATS);
         }
-        enc.resolve_query_set(&q.occlusion, 0..1, &q.resolve, RESOLVE_OCCLUSION);
+        if OCCLUSION_QUERY {
+            enc.resolve_query_set(&q.occlusion, 0..1, &q.resolve, RESOLVE_OCCLUSION);
+        }
         enc.copy_buffer_to_buffer(&q.resolve, 0, &q.readback, 0, RESOLVE_BYTES);
         self.queries.pending = true;
         self.current = 1 - self.current;

@@ -282,7 +282,7 @@ impl Pipelines {
             multiview_mask: None,
             cache: None,
         });
-        if let Some(e) = pollster::block_on(scope.pop()) {
+        if let Some(e) = crate::context::scope_error(scope) {
             return Err(GpuError::Render(format!("render pipelines: {e}")));
         }
         Ok(Pipelines {

@@ -403,6 +403,23 @@ fn parse_scene_warned(text: &str, path: &Path) -> Result<(Scene, Vec<String>), I
 /// the model's warnings.
 pub fn model_scene(path: &Path) -> Result<(Scene, Vec<String>), IoError> {
     let model = models::load(path, lumo_core::glam::Mat4::IDENTITY)?;
+    scene_of_model(model, path)
+}
+
+/// [`model_scene`] of a `.gltf`/`.glb` file's bytes already in memory (a
+/// file a browser page was given), named `name` in errors. A `.gltf` whose
+/// buffers or images are separate files cannot be resolved from its bytes
+/// alone: a `.glb`, or a `.gltf` with data URIs.
+pub fn model_scene_from_bytes(bytes: &[u8], name: &Path) -> Result<(Scene, Vec<String>), IoError> {
+    if bytes.len() as u64 > crate::gltf::MAX_MODEL_BYTES {
+        return Err(IoError::new(name, "the model is larger than lumo reads"));
+    }
+    let model = crate::gltf::decode_model(bytes, Path::new(""), lumo_core::glam::Mat4::IDENTITY)
+        .map_err(|e| IoError::new(name, e))?;
+    scene_of_model(model, name)
+}
+
+fn scene_of_model(model: crate::gltf::Model, path: &Path) -> Result<(Scene, Vec<String>), IoError> {
     let warnings = model.warnings.clone();
     let mut scene = Scene::builtin("spheres").ok_or_else(|| IoError::new(path, "no built-in scene"))?;
     scene.spheres.clear();

@@ -11,7 +11,8 @@ use crate::state::Level;
 use crate::ui::{self, UiOutput};
 use lumo_core::estimate::Mode;
 use lumo_gpu::environment::GpuEnvironment;
-use std::time::{Duration, Instant};
+use std::time::Duration;
+use web_time::Instant;
 use winit::event_loop::ActiveEventLoop;
 
 /// How often the panel's GPU statistics are read back (each read waits

@@ -12,6 +12,7 @@ use lumo_gpu::renderer::Renderer;
 use lumo_gpu::{GpuContext, GpuError};
 use std::sync::Arc;
 use winit::dpi::PhysicalSize;
+#[cfg(not(target_arch = "wasm32"))]
 use winit::event_loop::ActiveEventLoop;
 use winit::window::Window;
 
@@ -19,6 +20,7 @@ use winit::window::Window;
 /// sRGB-encoded values in a plain Rgba8Unorm texture.
 const VIEW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 /// Panel width plus its frame, physical pixels at scale 1, for sizing the window.
+#[cfg(not(target_arch = "wasm32"))]
 const PANEL_PX: u32 = 340;
 /// The window's background behind the panel and the image.
 const BACKGROUND: wgpu::Color = wgpu::Color {
@@ -168,6 +170,7 @@ pub(super) fn egui_pass(
 
 impl App {
     /// Window, surface, device, renderer, display and egui.
+    #[cfg(not(target_arch = "wasm32"))]
     pub(super) fn init(&mut self, event_loop: &ActiveEventLoop) -> Result<Gfx, String> {
         let window = Arc::new(
             event_loop
@@ -183,6 +186,17 @@ impl App {
             .create_surface(window.clone())
             .map_err(|e| GpuError::Surface(e.to_string()).to_string())?;
         let ctx = GpuContext::for_surface(instance, &surface, self.adapter).map_err(|e| e.to_string())?;
+        self.init_with(window, surface, ctx)
+    }
+
+    /// Everything after the device: the desktop's [`App::init`] and the
+    /// browser page's (whose device arrives asynchronously) share it.
+    pub(super) fn init_with(
+        &mut self,
+        window: Arc<Window>,
+        surface: wgpu::Surface<'static>,
+        ctx: GpuContext,
+    ) -> Result<Gfx, String> {
         // A validation error would otherwise abort the process: log it
         // (and fail a scripted run) instead.
         let errors = self.gpu_errors.clone();
@@ -264,6 +278,7 @@ impl App {
     /// The image at the scene's size beside the panel; an interactive
     /// window fits the screen (the image scales to it), a scripted one
     /// keeps the exact size.
+    #[cfg(not(target_arch = "wasm32"))]
     fn window_size(&self, event_loop: &ActiveEventLoop) -> PhysicalSize<u32> {
         let (w, h) = (self.state.scene.width as u32, self.state.scene.height as u32);
         let mut size = PhysicalSize::new(w + PANEL_PX, h);

@@ -25,10 +25,15 @@ mod capture;
 mod frame;
 mod gfx;
 mod script;
+#[cfg(target_arch = "wasm32")]
+mod web;
+
+#[cfg(target_arch = "wasm32")]
+pub use web::{give_file, run_web};
 
 use crate::config::{Report, ViewConfig};
 use crate::shading::ShadingData;
-use crate::state::{Level, ViewerState};
+use crate::state::ViewerState;
 use crate::ui::FrameInfo;
 use gfx::Gfx;
 use lumo_app::device::Adapter;
@@ -40,25 +45,26 @@ use lumo_gpu::{GpuContext, GpuError};
 use script::ScriptRun;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
-use std::time::Instant;
+use web_time::Instant;
 use winit::application::ApplicationHandler;
 use winit::event::WindowEvent;
-use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
+use winit::event_loop::{ActiveEventLoop, ControlFlow};
 use winit::window::WindowId;
 
 /// Open the window and run until it closes (or the script ends).
+#[cfg(not(target_arch = "wasm32"))]
 pub fn run(config: ViewConfig) -> Result<Report, String> {
     // The first environment loads before the window opens: a bad one on
     // the command line is the command's error, not a blank window.
     let loaded = lumo_app::environment::load(&config.scene.environment)?;
-    let event_loop = EventLoop::new().map_err(|e| {
+    let event_loop = winit::event_loop::EventLoop::new().map_err(|e| {
         format!("cannot open a window: {e} (no display: set DISPLAY or WAYLAND_DISPLAY, or run under Xvfb)")
     })?;
     let source = config.scene.environment.source.clone();
     let mut app = App::new(config, loaded.env);
     if loaded.bad_texels > 0 {
         app.state.push(
-            Level::Warning,
+            crate::state::Level::Warning,
             lumo_app::environment::bad_texels_message(&source, loaded.bad_texels),
         );
     }
@@ -96,6 +102,10 @@ struct App {
     finishing: bool,
     /// The window was closed or destroyed: no more frames.
     closed: bool,
+    /// In a browser page: the canvas, the device on its way, the page's
+    /// progress attributes.
+    #[cfg(target_arch = "wasm32")]
+    web: Option<web::Web>,
 }
 
 impl App {
@@ -124,9 +134,12 @@ impl App {
             screenshot_dir: std::env::current_dir().unwrap_or_else(|_| PathBuf::from(".")),
             finishing: false,
             closed: false,
+            #[cfg(target_arch = "wasm32")]
+            web: None,
         }
     }
 
+    #[cfg(not(target_arch = "wasm32"))]
     fn finish(mut self) -> Result<Report, String> {
         if let Some(e) = self.fatal.take() {
             return Err(e);
@@ -164,6 +177,9 @@ impl ApplicationHandler for App {
         if self.gfx.is_some() || self.fatal.is_some() {
             return;
         }
+        #[cfg(target_arch = "wasm32")]
+        self.web_resumed(event_loop);
+        #[cfg(not(target_arch = "wasm32"))]
         match self.init(event_loop) {
             Ok(g) => {
                 g.window.request_redraw();
@@ -183,6 +199,8 @@ impl ApplicationHandler for App {
             self.closed = true;
             event_loop.exit();
         }
+        #[cfg(target_arch = "wasm32")]
+        self.web_poll();
         if self.closed {
             return;
         }
@@ -213,6 +231,8 @@ impl ApplicationHandler for App {
     }
 
     fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        #[cfg(target_arch = "wasm32")]
+        self.web_poll();
         if self.closed {
             return;
         }

@@ -11,7 +11,7 @@ use crate::config::{BenchResult, Script};
 use crate::settings::Estimator;
 use lumo_gpu::renderer::Renderer;
 use lumo_gpu::GpuContext;
-use std::time::Instant;
+use web_time::Instant;
 use winit::event_loop::ActiveEventLoop;
 
 /// Benchmark frames drawn before the clock starts (pipeline warm-up).

@@ -27,9 +27,7 @@ pub(super) fn image_view(
         (avail.height() * ppp).round().max(1.0) as usize,
     ));
     let (w, h) = (info.render_size.0.max(1) as f32, info.render_size.1.max(1) as f32);
-    let scale = (avail.width() / w).min(avail.height() / h);
-    let size = egui::vec2(w * scale, h * scale);
-    let rect = egui::Rect::from_center_size(avail.center(), size);
+    let rect = image_rect(avail, (w, h), ppp);
     let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
     if let Some(id) = image {
         ui.painter().image(
@@ -156,5 +154,57 @@ pub(super) fn keys(ui: &mut egui::Ui, state: &mut ViewerState, out: &mut UiOutpu
     }
     if moved {
         state.camera_moved();
+    }
+}
+
+/// Where the image of `w × h` pixels goes in `avail` (points, `ppp`
+/// pixels per point): as large as fits, centred — and, where that is its
+/// own size give or take the rounding of the viewport to whole pixels (the
+/// image follows the viewport), exactly one texel per screen pixel from a
+/// whole-pixel corner. Otherwise the bilinear lookup of egui's image would
+/// blur every edge by the fraction of a pixel the centring left (a page's
+/// canvas read back against `lumo render` showed it).
+fn image_rect(avail: egui::Rect, (w, h): (f32, f32), ppp: f32) -> egui::Rect {
+    let one = 1.0 / ppp;
+    let mut scale = (avail.width() / w).min(avail.height() / h);
+    // One to one if that overflows the area by at most a pixel (the
+    // viewport's size was rounded to whole pixels) and leaves at most 2 %.
+    let overflow = (w * one - avail.width()).max(h * one - avail.height());
+    if overflow <= one && scale < one * 1.02 {
+        scale = one;
+    }
+    let size = egui::vec2(w * scale, h * scale);
+    let min = avail.center() - size / 2.0;
+    let snapped = egui::pos2((min.x * ppp).round() / ppp, (min.y * ppp).round() / ppp);
+    egui::Rect::from_min_size(snapped, size)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::image_rect;
+
+    #[test]
+    fn an_image_that_fits_is_drawn_one_texel_per_pixel_from_a_whole_pixel() {
+        let avail = egui::Rect::from_min_size(egui::pos2(0.0, 0.0), egui::vec2(580.4, 388.0));
+        for ppp in [1.0f32, 1.5, 2.0] {
+            let (w, h) = ((580.4 * ppp).round(), 388.0 * ppp);
+            let r = image_rect(avail, (w, h), ppp);
+            assert!(
+                (r.width() * ppp - w).abs() < 1e-3 && (r.height() * ppp - h).abs() < 1e-3,
+                "{ppp}: {r:?}"
+            );
+            let px = r.min * ppp;
+            assert!(
+                (px.x - px.x.round()).abs() < 1e-3 && (px.y - px.y.round()).abs() < 1e-3,
+                "{ppp}: {r:?}"
+            );
+        }
+        // A small image in a large area is scaled up to fit, centred (to
+        // the whole pixel).
+        let r = image_rect(avail, (100.0, 50.0), 1.0);
+        assert!(
+            (r.width() - 580.4).abs() < 1e-3 && (r.center().y - 194.0).abs() <= 0.5,
+            "{r:?}"
+        );
     }
 }

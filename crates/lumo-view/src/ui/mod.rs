@@ -140,11 +140,15 @@ fn status(ui: &mut egui::Ui, state: &ViewerState, info: &FrameInfo) {
         }
         ui.end_row();
         ui.label("frame time");
+        // Short lines: the panel is as wide as its widest line, and the image
+        // follows what the panel leaves — a longer line on convergence would
+        // resize the image and restart the accumulation it just finished.
         ui.label(match info.frame_ms {
             Some(ms) if info.accumulating => format!("{ms:.1} ms ({:.1} fps)", 1000.0 / ms.max(1e-3)),
-            Some(ms) => format!("{ms:.1} ms (idle: converged or unchanged)"),
+            Some(ms) => format!("{ms:.1} ms (idle)"),
             None => "–".into(),
-        });
+        })
+        .on_hover_text("idle: converged, or nothing changed since the last frame");
         ui.end_row();
         ui.label("GPU time");
         ui.label(
