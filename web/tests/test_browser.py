@@ -59,31 +59,41 @@ def server():
 WINDOW = (900, 560)
 
 
-@pytest.fixture(scope="module")
-def browser():
+def chromium(webgpu=True):
+    """Headless Chromium at the test window's size, with WebGPU (on
+    SwiftShader where there is no GPU) or without it."""
     from selenium.webdriver.chrome.options import Options
     from selenium.webdriver.chrome.service import Service
 
     opts = Options()
     opts.binary_location = os.environ.get("CHROMIUM", "/usr/bin/chromium")
-    for a in [
+    flags = [
         "--headless=new",
         "--no-sandbox",
-        "--enable-unsafe-webgpu",
-        # WebGPU on SwiftShader's Vulkan, and the compositor on Vulkan too:
-        # without these three, headless Chromium draws the WebGPU canvas
-        # but shows (and screenshots) it blank.
-        "--use-angle=vulkan",
-        "--enable-features=Vulkan",
-        "--use-vulkan=swiftshader",
         "--force-device-scale-factor=1",
         "--force-color-profile=srgb",
         f"--window-size={WINDOW[0]},{WINDOW[1]}",
         *os.environ.get("LUMO_CHROMIUM_FLAGS", "").split(),
-    ]:
+    ]
+    if webgpu:
+        flags += [
+            "--enable-unsafe-webgpu",
+        # WebGPU on SwiftShader's Vulkan, and the compositor on Vulkan too:
+        # without these three, headless Chromium draws the WebGPU canvas
+        # but shows (and screenshots) it blank.
+            "--use-angle=vulkan",
+            "--enable-features=Vulkan",
+            "--use-vulkan=swiftshader",
+        ]
+    for a in flags:
         opts.add_argument(a)
     service = Service(os.environ.get("CHROMEDRIVER", "/usr/bin/chromedriver"))
-    d = webdriver.Chrome(options=opts, service=service)
+    return webdriver.Chrome(options=opts, service=service)
+
+
+@pytest.fixture(scope="module")
+def browser():
+    d = chromium()
     yield d
     d.quit()
 
@@ -367,3 +377,22 @@ def test_a_bad_argument_is_one_line_in_the_page(server, browser):
     assert data(browser, "state") == "failed", line
     assert "fast" in line and "\n" not in line, line
     assert "fast" in browser.find_element("id", "error").text
+
+
+def test_without_webgpu_the_page_says_why_in_one_line(server):
+    """Chromium without --enable-unsafe-webgpu on Linux offers no WebGPU
+    adapter: wgpu falls back to WebGL2, which lumo refuses in one line
+    naming what it lacks (not a blank canvas)."""
+    d = chromium(webgpu=False)
+    try:
+        d.get(server)
+        t0 = time.time()
+        while data(d, "state") != "failed" and time.time() - t0 < 60:
+            time.sleep(0.25)
+        line = data(d, "error")
+        print(f"without WebGPU: {line}")
+        assert data(d, "state") == "failed", line
+        assert "WebGPU" in line and "\n" not in line, line
+        assert "WebGPU" in d.find_element("id", "error").text
+    finally:
+        d.quit()

@@ -83,25 +83,34 @@ pub fn run_web(config: ViewConfig, canvas: HtmlCanvasElement) -> Result<(), Stri
     Ok(())
 }
 
+/// Why a page without WebGPU draws nothing: one line, naming what the
+/// browser offered.
+fn no_webgpu(offered: &str) -> String {
+    format!(
+        "this browser offers {offered}: lumo's renderer needs WebGPU (its estimators read the scene and \
+         the environment from storage buffers, which WebGL2 lacks); open the page in a browser with \
+         WebGPU enabled (Chrome, Edge; Firefox or Safari with WebGPU on)"
+    )
+}
+
 /// The browser's device for `canvas`: WebGPU where the page has it, else
-/// WebGL2 (lumo-gpu's `instance_for_web`).
+/// WebGL2 (lumo-gpu's `instance_for_web`), which is refused with the reason
+/// rather than drawn blank.
 async fn open(canvas: HtmlCanvasElement, pref: lumo_app::device::Adapter) -> Opened {
     let instance = GpuContext::instance_for_web().await;
+    let webgpu = wgpu::util::is_browser_webgpu_supported().await;
     let surface = instance
         .create_surface(wgpu::SurfaceTarget::Canvas(canvas))
         .map_err(|e| format!("canvas surface: {e}"))?;
-    let ctx = GpuContext::for_surface_async(instance, &surface, pref)
-        .await
-        .map_err(|e| e.to_string())?;
+    let ctx = match GpuContext::for_surface_async(instance, &surface, pref).await {
+        Ok(ctx) => ctx,
+        // No adapter at all: the native message (drivers to install) would
+        // mislead in a page.
+        Err(_) if !webgpu => return Err(no_webgpu("no WebGPU adapter")),
+        Err(e) => return Err(e.to_string()),
+    };
     if ctx.info.backend == wgpu::Backend::Gl {
-        // Every estimator reads the scene and the environment's tables from
-        // storage buffers, which WebGL2 lacks: refuse with the reason
-        // rather than draw a blank page.
-        return Err(format!(
-            "this browser offers WebGL2 only ({}): lumo's renderer needs WebGPU (storage buffers); \
-             try a browser with WebGPU enabled (Chrome, Edge; Firefox or Safari with WebGPU on)",
-            ctx.describe()
-        ));
+        return Err(no_webgpu(&format!("WebGL2 only ({})", ctx.describe())));
     }
     Ok((surface, ctx))
 }
