@@ -89,14 +89,7 @@ pub fn load_image(source: &EnvSource) -> Result<(Image, usize), String> {
                 ));
             }
             if source::ktx2_path(source).is_some() {
-                let cube = read_cube(path)?;
-                let level0 = &cube.levels[0];
-                let img = level0.to_equirect(
-                    4 * level0.size,
-                    2 * level0.size,
-                    lumo_core::environment::CUBE_TO_EQUIRECT_SUBSAMPLES,
-                );
-                (img, 0)
+                (level0_equirect(&read_cube(path)?, &path.display().to_string())?, 0)
             } else {
                 lumo_io::image_file::read_linear_image(path).map_err(|e| e.to_string())?
             }
@@ -106,6 +99,20 @@ pub fn load_image(source: &EnvSource) -> Result<(Image, usize), String> {
         return Err(format!("{}: the image is empty", source::label(source)));
     }
     Ok((img, bad))
+}
+
+/// A cube map's level 0 as an equirect of 4n × 2n, the image every
+/// equirect consumer of a KTX2 environment reads; `name` for the error.
+fn level0_equirect(cube: &CubeMap, name: &str) -> Result<Image, String> {
+    let level0 = cube
+        .levels
+        .first()
+        .ok_or_else(|| format!("{name}: the cube map has no levels"))?;
+    Ok(level0.to_equirect(
+        4 * level0.size,
+        2 * level0.size,
+        lumo_core::environment::CUBE_TO_EQUIRECT_SUBSAMPLES,
+    ))
 }
 
 /// An environment file's bytes already in memory (a file a browser page
@@ -121,16 +128,7 @@ pub fn decode_file_bytes(name: &str, bytes: &[u8]) -> Result<(EnvSource, usize),
     }
     let (img, bad) = if source::has_extension(path, &["ktx2"]) {
         let (cube, _) = lumo_io::ktx2::decode_ktx2_cube(bytes, path).map_err(|e| e.to_string())?;
-        let level0 = cube
-            .levels
-            .first()
-            .ok_or_else(|| format!("{name}: the cube map has no levels"))?;
-        let img = level0.to_equirect(
-            4 * level0.size,
-            2 * level0.size,
-            lumo_core::environment::CUBE_TO_EQUIRECT_SUBSAMPLES,
-        );
-        (img, 0)
+        (level0_equirect(&cube, name)?, 0)
     } else if source::has_extension(path, &["ktx"]) {
         return Err(format!(
             "{name}: KTX 1 cube maps are read from files only (convert it to .ktx2)"

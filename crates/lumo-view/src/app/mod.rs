@@ -56,18 +56,10 @@ use winit::window::WindowId;
 pub fn run(config: ViewConfig) -> Result<Report, String> {
     // The first environment loads before the window opens: a bad one on
     // the command line is the command's error, not a blank window.
-    let loaded = lumo_app::environment::load(&config.scene.environment)?;
+    let mut app = App::load(config)?;
     let event_loop = winit::event_loop::EventLoop::new().map_err(|e| {
         format!("cannot open a window: {e} (no display: set DISPLAY or WAYLAND_DISPLAY, or run under Xvfb)")
     })?;
-    let source = config.scene.environment.source.clone();
-    let mut app = App::new(config, loaded.env);
-    if loaded.bad_texels > 0 {
-        app.state.push(
-            crate::state::Level::Warning,
-            lumo_app::environment::bad_texels_message(&source, loaded.bad_texels),
-        );
-    }
     event_loop
         .run_app(&mut app)
         .map_err(|e| format!("window event loop: {e}"))?;
@@ -109,6 +101,21 @@ struct App {
 }
 
 impl App {
+    /// The app with its first environment loaded (replaced texels a
+    /// warning in the log): what the window and the page both start from.
+    fn load(config: ViewConfig) -> Result<App, String> {
+        let loaded = lumo_app::environment::load(&config.scene.environment)?;
+        let source = config.scene.environment.source.clone();
+        let mut app = App::new(config, loaded.env);
+        if loaded.bad_texels > 0 {
+            app.state.push(
+                crate::state::Level::Warning,
+                lumo_app::environment::bad_texels_message(&source, loaded.bad_texels),
+            );
+        }
+        Ok(app)
+    }
+
     fn new(config: ViewConfig, environment: Environment) -> App {
         let mut state = ViewerState::new(config.scene, config.settings);
         state.follow_viewport = config.follow_viewport;

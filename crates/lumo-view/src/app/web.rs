@@ -69,9 +69,8 @@ pub fn give_file(name: String, bytes: Vec<u8>) {
 /// Start the viewer on `canvas` and return: the browser runs the loop.
 /// Err: the first environment could not be loaded, or no event loop.
 pub fn run_web(config: ViewConfig, canvas: HtmlCanvasElement) -> Result<(), String> {
-    let loaded = lumo_app::environment::load(&config.scene.environment)?;
+    let mut app = App::load(config)?;
     let event_loop = EventLoop::new().map_err(|e| format!("cannot start the page's event loop: {e}"))?;
-    let mut app = App::new(config, loaded.env);
     let _ = canvas.set_attribute("data-state", "starting");
     app.web = Some(Web {
         canvas,
