@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Build lumo's browser viewer (crates/lumo-web) into web/dist: lumo_web.wasm,
-# its wasm-bindgen glue lumo_web.js, and index.html — static files any
+# its wasm-bindgen glue lumo_web.js, index.html and worker.js (the bake's
+# Web Worker, which loads the same wasm) — static files any
 # server can serve (web/serve.sh). Needs the wasm32 target, clang (zstd's C
 # code for wasm32) and wasm-bindgen-cli at the version of the wasm-bindgen
 # crate in Cargo.lock:
@@ -28,7 +29,7 @@ dir=$profile
 [ "$profile" = dev ] && dir=debug
 rm -rf web/dist
 wasm-bindgen --target web --no-typescript --out-dir web/dist "target/wasm32-unknown-unknown/$dir/lumo_web.wasm"
-cp web/index.html web/dist/
+cp web/index.html web/worker.js web/dist/
 bytes=$(stat -c %s web/dist/lumo_web_bg.wasm)
 gz=$(gzip -9 -c web/dist/lumo_web_bg.wasm | wc -c)
 echo "web/dist: lumo_web_bg.wasm $((bytes / 1024)) KiB ($((gz / 1024)) KiB gzip -9); serve it with: bash web/serve.sh"

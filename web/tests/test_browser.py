@@ -59,9 +59,10 @@ def server():
 WINDOW = (900, 560)
 
 
-def chromium(webgpu=True):
+def chromium(webgpu=True, downloads=None):
     """Headless Chromium at the test window's size, with WebGPU (on
-    SwiftShader where there is no GPU) or without it."""
+    SwiftShader where there is no GPU) or without it; files the page
+    downloads go to the folder `downloads`."""
     from selenium.webdriver.chrome.options import Options
     from selenium.webdriver.chrome.service import Service
 
@@ -87,8 +88,18 @@ def chromium(webgpu=True):
         ]
     for a in flags:
         opts.add_argument(a)
+    if downloads:
+        opts.add_experimental_option("prefs", {
+            "download.default_directory": str(downloads),
+            "download.prompt_for_download": False,
+            # The page offers one zip; no "download multiple files" prompt.
+            "profile.default_content_setting_values.automatic_downloads": 1,
+        })
     service = Service(os.environ.get("CHROMEDRIVER", "/usr/bin/chromedriver"))
-    return webdriver.Chrome(options=opts, service=service)
+    d = webdriver.Chrome(options=opts, service=service)
+    if downloads:
+        d.execute_cdp_cmd("Browser.setDownloadBehavior", {"behavior": "allow", "downloadPath": str(downloads)})
+    return d
 
 
 @pytest.fixture(scope="module")
@@ -396,3 +407,62 @@ def test_without_webgpu_the_page_says_why_in_one_line(server):
         assert "WebGPU" in d.find_element("id", "error").text
     finally:
         d.quit()
+
+
+def test_the_page_bakes_for_an_engine_and_downloads_the_commands_files(server, tmp_path):
+    """The panel's "Bake and download" (here by the page's `lumo.bake`):
+    the map on screen baked for Bevy in a Web Worker while the page keeps
+    answering, with progress, and downloaded as one zip holding what `lumo
+    bake MAP --target bevy -o DIR` writes, byte for byte (the same code and
+    the same f32 maths in wasm and natively)."""
+    import zipfile
+
+    downloads = tmp_path / "downloads"
+    downloads.mkdir()
+    d = chromium(downloads=downloads)
+    try:
+        d.get(server + "?args=--spp+8")
+        wait_for(d, "the device", lambda: data(d, "state") == "running")
+        hdr = tmp_path / "patch.hdr"
+        write_hdr(hdr)
+        d.find_element("id", "file").send_keys(str(hdr))
+        wait_for(d, "the loaded map", lambda: data(d, "environment") == "patch.hdr")
+        t0 = time.time()
+        d.execute_script("lumo.bake('bevy')")
+        fractions, slowest = set(), 0.0
+        while not data(d, "export").startswith(("downloaded", "failed")):
+            if time.time() - t0 > 300:
+                pytest.fail(f"the bake did not finish: data-export {data(d, 'export')!r}")
+            t = time.time()
+            state = data(d, "export")
+            # The page answers while the worker bakes: its thread is free.
+            slowest = max(slowest, time.time() - t)
+            if state.startswith("running"):
+                fractions.add(state.split()[-1])
+            time.sleep(0.1)
+        line = data(d, "export")
+        took = time.time() - t0
+        print(f"bake for bevy in the page: {line}, {took:.1f} s, {len(fractions)} progress values, "
+              f"slowest answer {1000 * slowest:.0f} ms")
+        assert line.startswith("downloaded patch-bevy.zip"), line
+        assert len(fractions) >= 3, f"the progress hardly moved: {sorted(fractions)}"
+        assert slowest < 2.0, f"the page stalled {slowest:.1f} s during the bake"
+        zpath = downloads / "patch-bevy.zip"
+        for _ in range(100):
+            if zpath.exists() and not list(downloads.glob("*.crdownload")):
+                break
+            time.sleep(0.1)
+        assert zpath.exists(), f"no download in {downloads}: {list(downloads.iterdir())}"
+    finally:
+        d.quit()
+
+    cli = tmp_path / "cli"
+    r = subprocess.run([LUMO, "bake", str(hdr), "--target", "bevy", "-o", str(cli), "--quiet"],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    want = {p.relative_to(cli).as_posix(): p.read_bytes() for p in cli.rglob("*") if p.is_file()}
+    with zipfile.ZipFile(zpath) as z:
+        got = {n: z.read(n) for n in z.namelist()}
+    assert sorted(got) == sorted(want), (sorted(got), sorted(want))
+    for name in want:
+        assert got[name] == want[name], f"{name}: the page's bytes differ from the command's"

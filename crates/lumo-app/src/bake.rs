@@ -19,7 +19,7 @@ use lumo_core::environment::extract::{self, ExtractOptions};
 use lumo_core::environment::CUBE_TO_EQUIRECT_SUBSAMPLES;
 use lumo_core::estimate::caps::CapLight;
 use lumo_core::scene::EnvSource;
-use std::time::Instant;
+use web_time::Instant;
 
 /// How mip m of M maps to perceptual roughness.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]

@@ -240,7 +240,7 @@ pub fn run_jobs(
     Ok(pool.install(|| {
         jobs.par_iter()
             .map(|job| {
-                let t0 = std::time::Instant::now();
+                let t0 = web_time::Instant::now();
                 let sha256 = sha256_file(&job.input.path);
                 let (status, outputs) = match &sha256 {
                     Err(e) => (Status::Failed(e.clone()), Vec::new()),

@@ -10,9 +10,12 @@
 //!   the SH no longer hold (lumo_io::lights_json; empty with `--no-extract`);
 //! - `NAME.mM.fF.exr` — every face of every mip, for inspection (optional).
 //!
-//! Every file is written atomically by lumo-io (temporary name + rename),
-//! so a failure leaves no partial file under a final name.
+//! The files are encoded in memory first ([`IblBundle::encode`]: a page
+//! downloads them as they are) and written as one set, each atomically
+//! (temporary name + rename): a failure leaves no partial file under a
+//! final name, and none of the set.
 
+use crate::target::files::FileSet;
 use lumo_core::bake::dfg::DfgLut;
 use lumo_core::bake::roughness::RoughnessMapping;
 use lumo_core::bake::sh::Sh9;
@@ -113,19 +116,26 @@ impl<'a> IblBundle<'a> {
         (0..m).map(|i| self.mapping.roughness(i, m)).collect()
     }
 
-    /// Write every file of the bundle.
-    pub fn write(&self, paths: &BundlePaths) -> Result<(), String> {
+    /// Every file of the bundle at `paths`, encoded in memory (nothing is
+    /// written until the set is committed).
+    pub fn encode(&self, paths: &BundlePaths) -> Result<FileSet, String> {
+        let mut files = FileSet::default();
         let mip_roughness = self.mip_roughness();
         let meta = ktx2::chain_metadata(self.mapping, &mip_roughness);
         let meta: Vec<(&str, &str)> = meta.iter().map(|(k, v)| (*k, v.as_str())).collect();
-        ktx2::write_ktx2_cube(&paths.specular, self.specular, self.format, &meta).map_err(|e| e.to_string())?;
-        if let Some(cube) = self.irradiance_cube {
+        let cube = |c: &CubeMap, meta: &[(&str, &str)], path: &Path| {
+            ktx2::encode_ktx2_cube(c, self.format, meta).map_err(|e| e.with_path(path).to_string())
+        };
+        files.add(paths.specular.clone(), cube(self.specular, &meta, &paths.specular)?);
+        if let Some(c) = self.irradiance_cube {
             let meta = [(ktx2::KEY_IRRADIANCE, ktx2::IRRADIANCE_DESCRIPTION)];
-            ktx2::write_ktx2_cube(&paths.irradiance, cube, self.format, &meta).map_err(|e| e.to_string())?;
+            files.add(paths.irradiance.clone(), cube(c, &meta, &paths.irradiance)?);
         }
         let sentence = ktx2::mapping_sentence(self.mapping, mip_roughness.len());
-        lumo_io::sh_json::write_sh_json(&paths.sh, self.irradiance_sh, &sentence, &mip_roughness)
-            .map_err(|e| e.to_string())?;
+        files.add(
+            paths.sh.clone(),
+            lumo_io::sh_json::encode_sh_json(self.irradiance_sh, &sentence, &mip_roughness).into_bytes(),
+        );
         let lut = &self.dfg;
         let lut_img = Image::from_pixels(
             lut.size,
@@ -133,22 +143,31 @@ impl<'a> IblBundle<'a> {
             lut.data.iter().map(|t| Vec3::new(t[0], t[1], t[2])).collect(),
         )
         .ok_or("DFG table size mismatch")?;
-        lumo_io::exr::write_exr(&paths.dfg, &lut_img).map_err(|e| e.to_string())?;
-        lumo_io::lights_json::write_lights(
-            &paths.lights,
-            &paths.lights_gltf,
-            self.lights,
-            self.lights_energy_fraction,
-        )
-        .map_err(|e| e.to_string())?;
+        let exr = |img: &Image, path: &Path| lumo_io::exr::encode_exr(img).map_err(|e| e.with_path(path).to_string());
+        files.add(paths.dfg.clone(), exr(&lut_img, &paths.dfg)?);
+        files.add(
+            paths.lights.clone(),
+            lumo_io::lights_json::encode_lights_json(self.lights, self.lights_energy_fraction).into_bytes(),
+        );
+        files.add(
+            paths.lights_gltf.clone(),
+            lumo_io::lights_json::encode_lights_gltf(self.lights).into_bytes(),
+        );
         if self.faces {
             for (m, level) in self.specular.levels.iter().enumerate() {
                 for (f, face) in level.faces.iter().enumerate() {
                     let img = Image::from_pixels(level.size, level.size, face.clone()).ok_or("face size mismatch")?;
-                    lumo_io::exr::write_exr(&paths.face(m, f), &img).map_err(|e| e.to_string())?;
+                    let path = paths.face(m, f);
+                    let bytes = exr(&img, &path)?;
+                    files.add(path, bytes);
                 }
             }
         }
-        Ok(())
+        Ok(files)
+    }
+
+    /// Write every file of the bundle, all or none ([`FileSet::commit`]).
+    pub fn write(&self, paths: &BundlePaths) -> Result<(), String> {
+        self.encode(paths)?.commit().map(|_| ())
     }
 }

@@ -59,6 +59,22 @@ pub fn read_lights(path: &Path) -> Result<Vec<CapLight>, String> {
     lumo_io::lights_json::read_lights_json(&p).map_err(|e| e.to_string())
 }
 
+/// The environment's name for a bake's files: a file's stem, a built-in's
+/// name, an in-memory map's name without its extension (a page's dropped
+/// `studio.hdr` bakes as `studio`, as `lumo bake studio.hdr` does).
+pub fn source_name(source: &EnvSource) -> String {
+    let stem = |p: &Path| {
+        p.file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "env".into())
+    };
+    match source {
+        EnvSource::File(p) => stem(p),
+        EnvSource::Builtin(n) => n.clone(),
+        EnvSource::Image { name, .. } => stem(Path::new(name)),
+    }
+}
+
 /// The equirect image a source names (a KTX2 cube's level 0 resampled to
 /// 4n × 2n), with the count of replaced texels.
 pub fn load_image(source: &EnvSource) -> Result<(Image, usize), String> {

@@ -26,7 +26,7 @@ use lumo_core::image::Image;
 use lumo_core::scene::Scene;
 use lumo_core::tonemap::Tonemap;
 use lumo_cpu::RenderSettings;
-use std::time::Instant;
+use web_time::Instant;
 
 /// What to render and where.
 #[derive(Clone, Debug)]

@@ -211,19 +211,6 @@ impl Settings {
     }
 }
 
-/// The environment's name for a single input: its file stem, or the
-/// built-in's name.
-fn source_name(source: &lumo_core::scene::EnvSource) -> String {
-    match source {
-        lumo_core::scene::EnvSource::File(p) => p
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "env".into()),
-        lumo_core::scene::EnvSource::Builtin(n) => n.clone(),
-        lumo_core::scene::EnvSource::Image { name, .. } => name.clone(),
-    }
-}
-
 /// Extensions of files `-o` cannot be (a folder or a .ktx2 is expected):
 /// `-o out.png` is a mistake, not a folder.
 const NOT_FOLDERS: [&str; 11] = [
@@ -262,7 +249,7 @@ pub fn run(args: BakeArgs) -> Result<(), String> {
     }
     let dir = &args.output;
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create the output folder: {e}", dir.display()))?;
-    let name = source_name(&source);
+    let name = lumo_app::environment::source_name(&source);
     if settings.target == Target::Lumo {
         return run_bundle(&args, &settings, source, &dir.join(format!("{name}.ktx2")));
     }
@@ -279,9 +266,15 @@ fn run_target(
 ) -> Result<(), String> {
     let (req, _, notes, bar) = start_one(args, settings, source)?;
     let start = Instant::now();
-    let written = target::bake_and_write(settings.target, &req, settings.encoding, dir, name, &notes, &|n| {
-        bar.inc(n as u64)
-    })?;
+    let written = target::write(target::encode(
+        settings.target,
+        &req,
+        settings.encoding,
+        dir,
+        name,
+        &notes,
+        &|n| bar.inc(n as u64),
+    )?)?;
     bar.finish_and_clear();
     if args.timings {
         for (stage, t) in &written.stages {
@@ -386,4 +379,33 @@ fn run_bundle(
         ));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{BakeArgs, Settings};
+    use clap::{Parser, ValueEnum};
+    use lumo_app::target::Target;
+
+    #[derive(Parser)]
+    struct Words {
+        #[command(flatten)]
+        bake: BakeArgs,
+    }
+
+    /// The viewer's Bake button (and the page's download) bakes
+    /// `Target::default_request`: it must stay what `lumo bake ENV --target
+    /// T` does with no other flag.
+    #[test]
+    fn the_viewers_bake_is_the_command_with_no_other_flag() {
+        assert_eq!(Target::ALL.len(), Target::value_variants().len());
+        for t in Target::value_variants() {
+            let w = Words::try_parse_from(["bake", "sky", "-o", "out", "--target", t.name()]).unwrap();
+            let s = Settings::of(&w.bake).unwrap();
+            let (req, encoding) = t.default_request(s.template.source.clone());
+            assert_eq!(format!("{:?}", s.template), format!("{req:?}"), "{}", t.name());
+            assert_eq!(format!("{:?}", s.encoding), format!("{encoding:?}"), "{}", t.name());
+            assert_eq!(s.extract, req.extract);
+        }
+    }
 }

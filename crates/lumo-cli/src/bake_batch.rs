@@ -86,7 +86,8 @@ pub fn run(args: &BakeArgs, settings: &Settings) -> Result<(), String> {
         };
         match settings.target {
             Target::Lumo => bundle(args, settings, &req, &dir.join(format!("{}.ktx2", job.input.name))),
-            t => target::bake_and_write(t, &req, settings.encoding, dir, &job.input.name, &quiet_notes, &|_| {})
+            t => target::encode(t, &req, settings.encoding, dir, &job.input.name, &quiet_notes, &|_| {})
+                .and_then(target::write)
                 .map(|w| w.files),
         }
     };

@@ -47,7 +47,13 @@ fn best_of(runs: u32, mut f: impl FnMut() -> f64) -> (f64, f64) {
     (best, times.iter().sum::<f64>() / times.len() as f64)
 }
 
-pub fn run(triangles: usize, width: usize, height: usize, runs: u32, pool: &rayon::ThreadPool) -> Result<(), String> {
+pub fn run(
+    triangles: usize,
+    width: usize,
+    height: usize,
+    runs: u32,
+    pool: &lumo_app::pool::Pool,
+) -> Result<(), String> {
     let mesh = model(triangles);
     let dir = std::env::temp_dir().join(format!("lumo-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;

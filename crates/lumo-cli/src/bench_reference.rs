@@ -154,7 +154,7 @@ pub struct ReferenceBench<'a> {
     pub bounces: u32,
     pub mitsuba: Option<&'a Path>,
     pub mitsuba_script: &'a Path,
-    pub pool: &'a rayon::ThreadPool,
+    pub pool: &'a lumo_app::pool::Pool,
 }
 
 /// lumo's side of a case.

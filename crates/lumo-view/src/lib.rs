@@ -21,12 +21,15 @@
 //! - [`orbit`]: the orbit / pan / zoom camera (pure maths).
 //! - [`pick`]: clicking a sphere (lumo-core's camera ray against the scene).
 //! - [`screenshot`]: the rendered image to PNG or EXR.
+//! - [`export`]: the environment baked for an engine (`--target`): files
+//!   beside the screenshots, or a page's zip download (a Web Worker bakes).
 //! - [`ui`]: the egui panel and the image view.
 //! - `app`: the winit application — window and device, frames, scripted
 //!   runs and the benchmark, captures.
 
 pub mod background;
 pub mod config;
+pub mod export;
 pub mod given;
 pub mod orbit;
 pub mod pick;
@@ -42,5 +45,5 @@ mod fonts;
 #[cfg(not(target_arch = "wasm32"))]
 pub use app::run;
 #[cfg(target_arch = "wasm32")]
-pub use app::{give_file, run_web};
+pub use app::{ask_export, give_file, run_web};
 pub use config::{BenchResult, Report, Script, ViewConfig, SOFTWARE_SAMPLES_PER_FRAME};

@@ -11,6 +11,13 @@
 //!   (.hdr, .exr, .ktx2: the environment; .glb, .gltf: the scene); a bad one is an error
 //!   line in the panel and in the canvas' `data-error`.
 //!
+//! - `bake(target)`: bake the environment on screen for an engine (bevy,
+//!   gltf, filament, three, cesium, lumo) and download it as one zip, as
+//!   the panel's "Bake and download" does (`data-export` follows it).
+//! - `bake_zip(target, builtin, name, width, height, rgb, progress)`: the
+//!   bake itself, which web/worker.js runs in a Web Worker (its own
+//!   instance of this wasm): lumo-view's `export::bake_zip`.
+//!
 //! The viewer reports its progress on the canvas' `data-*` attributes
 //! (lumo-view's `app::web`). Everything here but the argument parsing is
 //! wasm32-only; natively this crate only checks its flags (tests below).
@@ -98,6 +105,54 @@ mod page {
     #[wasm_bindgen]
     pub fn load_file(name: String, bytes: Vec<u8>) {
         lumo_view::give_file(name, bytes);
+    }
+
+    /// Bake the environment on screen for `target` and download the zip.
+    #[wasm_bindgen]
+    pub fn bake(target: String) {
+        lumo_view::ask_export(target);
+    }
+
+    thread_local! {
+        /// The worker's progress callback: the bake's progress closure
+        /// must be `Sync` (rayon's), a JS function is not, and a worker has
+        /// one thread.
+        static PROGRESS: std::cell::RefCell<Option<(js_sys::Function, f32)>> = const { std::cell::RefCell::new(None) };
+    }
+
+    /// The worker's entry (web/worker.js): the zip's name and bytes as
+    /// `{name, zip}`; `progress(fraction)` is called every 1 %.
+    #[wasm_bindgen]
+    pub fn bake_zip(
+        target: &str,
+        builtin: &str,
+        name: &str,
+        width: u32,
+        height: u32,
+        rgb: Vec<f32>,
+        progress: js_sys::Function,
+    ) -> Result<js_sys::Object, JsValue> {
+        std::panic::set_hook(Box::new(|info| {
+            web_sys::console::error_1(&format!("lumo-web (bake worker): internal error: {info}").into());
+        }));
+        PROGRESS.with(|p| *p.borrow_mut() = Some((progress, -1.0)));
+        let report = |f: f32| {
+            PROGRESS.with(|p| {
+                if let Some((js, last)) = &mut *p.borrow_mut() {
+                    if f - *last >= 0.01 || (f >= 1.0 && *last < 1.0) {
+                        *last = f;
+                        let _ = js.call1(&JsValue::NULL, &JsValue::from_f64(f as f64));
+                    }
+                }
+            })
+        };
+        let r = lumo_view::export::bake_zip(target, builtin, name, width as usize, height as usize, &rgb, &report);
+        PROGRESS.with(|p| *p.borrow_mut() = None);
+        let (zip_name, bytes) = r.map_err(|e| JsValue::from_str(&e))?;
+        let out = js_sys::Object::new();
+        js_sys::Reflect::set(&out, &"name".into(), &zip_name.into())?;
+        js_sys::Reflect::set(&out, &"zip".into(), &js_sys::Uint8Array::from(&bytes[..]).into())?;
+        Ok(out)
     }
 }
 

@@ -103,6 +103,21 @@ impl Target {
         }
     }
 
+    /// Every target, in `--target`'s order.
+    pub const ALL: [Target; 6] = [
+        Target::Lumo,
+        Target::Bevy,
+        Target::Gltf,
+        Target::Filament,
+        Target::Three,
+        Target::Cesium,
+    ];
+
+    /// The target of a `--target` name.
+    pub fn from_name(name: &str) -> Option<Target> {
+        Target::ALL.into_iter().find(|t| t.name() == name)
+    }
+
     pub fn preset(self) -> Preset {
         let base = Preset {
             size: 256,
@@ -127,6 +142,28 @@ impl Target {
             Target::Cesium => cesium::preset(base),
             Target::Three => base,
         }
+    }
+
+    /// The bake `lumo bake ENV --target T` asks for with no other flag (the
+    /// preset's sizes, mapping, LUT, extraction; Frostbite's DFG; the CPU)
+    /// and the texel encoding it writes: what the viewer's Bake button bakes.
+    pub fn default_request(self, source: lumo_core::scene::EnvSource) -> (crate::bake::Request, Ktx2Encoding) {
+        let p = self.preset();
+        let req = crate::bake::Request {
+            source,
+            size: p.size,
+            mips: (p.mips)(p.size),
+            mapping: p.mapping,
+            max_samples: None,
+            brdf: lumo_core::brdf::BrdfModel::Frostbite,
+            lut_size: p.lut_size,
+            irradiance_size: p.irradiance_size,
+            device: crate::device::Device::Cpu,
+            adapter: crate::device::Adapter::Auto,
+            threads: None,
+            extract: p.extract,
+        };
+        (req, p.encoding)
     }
 
     /// Whether the target needs a prefiltered chain (three.js prefilters
@@ -244,6 +281,16 @@ fn diffuse_cube(baked: &Baked, target: Target) -> Result<&CubeMap, String> {
         .ok_or_else(|| format!("--target {}: the bake has no irradiance cube", target.name()))
 }
 
+/// One environment's files for a target, encoded in memory.
+pub struct Encoded {
+    pub files: FileSet,
+    /// Bright sources extracted (0 without extraction).
+    pub lights: usize,
+    pub lights_energy_fraction: f32,
+    /// (stage, seconds), in order.
+    pub stages: Vec<(String, f64)>,
+}
+
 /// One environment baked for a target and written.
 pub struct Written {
     pub files: Vec<PathBuf>,
@@ -254,9 +301,10 @@ pub struct Written {
     pub stages: Vec<(String, f64)>,
 }
 
-/// Bake `req` for `target` (not [`Target::Lumo`], whose bundle the caller
-/// writes) and write its files into `dir` under `name`, all or none.
-pub fn bake_and_write(
+/// Bake `req` for `target` and encode its files for `dir` under `name`
+/// (lumo's bundle: `dir/NAME.ktx2` and its siblings), nothing written: the
+/// CLI writes the set ([`write`]), a browser page zips it.
+pub fn encode(
     target: Target,
     req: &crate::bake::Request,
     encoding: Ktx2Encoding,
@@ -264,39 +312,54 @@ pub fn bake_and_write(
     name: &str,
     notes: &crate::Notes,
     progress: &(dyn Fn(usize) + Sync),
-) -> Result<Written, String> {
-    let t0 = std::time::Instant::now();
-    let (files, lights, fraction, mut stages) = if target.bakes_chain() {
+) -> Result<Encoded, String> {
+    let t0 = web_time::Instant::now();
+    if target.bakes_chain() {
         let baked = crate::bake::run(req, notes, progress)?;
-        let files = target.encode_baked(&baked, dir, name, encoding)?;
-        (files, baked.lights.len(), baked.lights_energy_fraction, baked.stages)
-    } else {
-        let (img, bad) = crate::environment::load_image(&req.source)?;
-        if bad > 0 {
-            notes.warn(crate::environment::bad_texels_message(&req.source, bad));
-        }
-        let x = req.extract.then(|| {
-            let eq = lumo_core::environment::equirect::Equirect::new(img.clone());
-            lumo_core::environment::extract::extract(&eq, &lumo_core::environment::extract::ExtractOptions::default())
-        });
-        let x = x.filter(|x| !x.lights.is_empty());
-        let rest = x.as_ref().map(|x| (&x.remainder, &x.lights[..], x.energy_fraction));
-        let files = target.encode_equirect(&img, rest, dir, name);
-        let (n, f) = x.as_ref().map_or((0, 0.0), |x| (x.lights.len(), x.energy_fraction));
-        (
+        let files = if target == Target::Lumo {
+            let paths = crate::bundle::BundlePaths::of(&dir.join(format!("{name}.ktx2")));
+            crate::bundle::IblBundle::of(&baked, encoding, false).encode(&paths)?
+        } else {
+            target.encode_baked(&baked, dir, name, encoding)?
+        };
+        return Ok(Encoded {
             files,
-            n,
-            f,
-            vec![("read + encode".to_string(), t0.elapsed().as_secs_f64())],
-        )
-    };
-    let t_write = std::time::Instant::now();
-    let files = files.commit()?;
+            lights: baked.lights.len(),
+            lights_energy_fraction: baked.lights_energy_fraction,
+            stages: baked.stages,
+        });
+    }
+    let (img, bad) = crate::environment::load_image(&req.source)?;
+    if bad > 0 {
+        notes.warn(crate::environment::bad_texels_message(&req.source, bad));
+    }
+    let x = req.extract.then(|| {
+        let eq = lumo_core::environment::equirect::Equirect::new(img.clone());
+        lumo_core::environment::extract::extract(&eq, &lumo_core::environment::extract::ExtractOptions::default())
+    });
+    let x = x.filter(|x| !x.lights.is_empty());
+    let rest = x.as_ref().map(|x| (&x.remainder, &x.lights[..], x.energy_fraction));
+    let files = target.encode_equirect(&img, rest, dir, name);
+    let (lights, lights_energy_fraction) = x.as_ref().map_or((0, 0.0), |x| (x.lights.len(), x.energy_fraction));
+    Ok(Encoded {
+        files,
+        lights,
+        lights_energy_fraction,
+        stages: vec![("read + encode".to_string(), t0.elapsed().as_secs_f64())],
+    })
+}
+
+/// Write a bake's files, all or none (`lumo bake --target T`:
+/// `write(encode(…)?)`).
+pub fn write(e: Encoded) -> Result<Written, String> {
+    let mut stages = e.stages;
+    let t_write = web_time::Instant::now();
+    let files = e.files.commit()?;
     stages.push(("write".into(), t_write.elapsed().as_secs_f64()));
     Ok(Written {
         files,
-        lights,
-        lights_energy_fraction: fraction,
+        lights: e.lights,
+        lights_energy_fraction: e.lights_energy_fraction,
         stages,
     })
 }

@@ -53,6 +53,9 @@ impl App {
             let path = screenshot::next_free_path(&self.screenshot_dir, kind);
             self.write_screenshot(&path);
         }
+        if let Some(t) = ui_out.export {
+            self.start_export(t);
+        }
         self.pull_gpu_errors();
         if draw {
             self.script_step();
@@ -64,6 +67,7 @@ impl App {
     /// The panel over the current state: what it asks for, and egui's
     /// output to draw (its texture changes already applied).
     fn run_panel(&mut self) -> Option<(UiOutput, egui::FullOutput)> {
+        self.poll_export();
         let g = self.gfx.as_mut()?;
         self.info.frames = g.renderer.frames();
         self.info.spp = g.renderer.samples_per_pixel();

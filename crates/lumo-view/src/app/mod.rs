@@ -19,9 +19,11 @@
 //! - [`script`]: scripted runs and the benchmark, driving the same loop —
 //!   a given number of renderer frames, optionally an environment loaded
 //!   part way (through the panel's path), optionally every estimator timed;
-//! - [`capture`]: screenshots of the image and captures of the window.
+//! - [`capture`]: screenshots of the image and captures of the window;
+//! - [`export`]: the panel's bake for an engine, started and followed.
 
 mod capture;
+mod export;
 mod frame;
 mod gfx;
 mod script;
@@ -29,7 +31,7 @@ mod script;
 mod web;
 
 #[cfg(target_arch = "wasm32")]
-pub use web::{give_file, run_web};
+pub use web::{ask_export, give_file, run_web};
 
 use crate::config::{Report, ViewConfig};
 use crate::shading::ShadingData;
@@ -89,7 +91,10 @@ struct App {
     next_repaint: Option<Instant>,
     gpu_errors: Arc<Mutex<Vec<String>>>,
     report: Report,
+    /// Screenshots and (desktop) bakes for an engine go here.
     screenshot_dir: PathBuf,
+    /// A bake for an engine under way.
+    export: Option<crate::export::Export>,
     /// The script is done: the next window frame is its last.
     finishing: bool,
     /// The window was closed or destroyed: no more frames.
@@ -139,6 +144,7 @@ impl App {
             gpu_errors: Arc::new(Mutex::new(Vec::new())),
             report: Report::default(),
             screenshot_dir: std::env::current_dir().unwrap_or_else(|_| PathBuf::from(".")),
+            export: None,
             finishing: false,
             closed: false,
             #[cfg(target_arch = "wasm32")]
@@ -247,6 +253,7 @@ impl ApplicationHandler for App {
         let busy = self.script.is_some()
             || self.state.loading().is_some()
             || self.shade.baking()
+            || self.export.is_some()
             || self.shading_dirty
             || self.state.changes.any()
             || self

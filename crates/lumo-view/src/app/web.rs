@@ -20,8 +20,10 @@
 //! `data-busy` (1 while a load or a bake is still to arrive),
 //! `data-converged` (1 once the estimator wants no more frames: the image
 //! is final),
-//! `data-errors` (how many error lines so far) and `data-error` (the last
-//! one). A headless browser's test waits on them.
+//! `data-errors` (how many error lines so far), `data-error` (the last
+//! one) and `data-export` (a bake for an engine: `running T F` with the
+//! fraction done, then `downloaded NAME.zip (… MB)` or `failed: …`). A
+//! headless browser's test waits on them.
 
 use super::App;
 use crate::config::ViewConfig;
@@ -50,6 +52,8 @@ pub(super) struct Web {
 thread_local! {
     /// Files the page handed over, in order, not yet loaded.
     static INBOX: RefCell<Vec<(String, Vec<u8>)>> = const { RefCell::new(Vec::new()) };
+    /// A bake the page asked for (`--target` name), not yet started.
+    static ASKED: RefCell<Option<String>> = const { RefCell::new(None) };
     /// The window to wake when a file arrives.
     static WAKE: RefCell<Option<Arc<Window>>> = const { RefCell::new(None) };
 }
@@ -59,6 +63,18 @@ thread_local! {
 /// frame, or its error line shows in the panel and in `data-error`.
 pub fn give_file(name: String, bytes: Vec<u8>) {
     INBOX.with(|i| i.borrow_mut().push((name, bytes)));
+    WAKE.with(|w| {
+        if let Some(w) = &*w.borrow() {
+            w.request_redraw();
+        }
+    });
+}
+
+/// Bake the environment on screen for the target named `target` (bevy,
+/// gltf, filament, three, cesium, lumo) and download it, as the panel's
+/// "Bake and download" does; progress and outcome in `data-export`.
+pub fn ask_export(target: String) {
+    ASKED.with(|a| *a.borrow_mut() = Some(target));
     WAKE.with(|w| {
         if let Some(w) = &*w.borrow() {
             w.request_redraw();
@@ -164,6 +180,13 @@ impl App {
             for (name, bytes) in INBOX.with(|i| std::mem::take(&mut *i.borrow_mut())) {
                 self.state.open_bytes(&name, &bytes);
             }
+            if let Some(name) = ASKED.with(|a| a.borrow_mut().take()) {
+                match lumo_app::target::Target::from_name(&name) {
+                    Some(t) => self.start_export(t),
+                    None => self.state.error(format!("unknown bake target '{name}'")),
+                }
+            }
+            self.poll_export();
         }
         self.web_publish();
     }
@@ -205,6 +228,14 @@ impl App {
                 (errors.len() + self.fatal.is_some() as usize).to_string(),
             ),
             ("data-error", last.to_string()),
+            (
+                "data-export",
+                match (&self.info.export, &self.info.last_export) {
+                    (Some((t, f)), _) => format!("running {} {f:.3}", t.name()),
+                    (None, Some(m)) => m.clone(),
+                    (None, None) => String::new(),
+                },
+            ),
         ];
         let Some(web) = self.web.as_mut() else { return };
         for (k, v) in &now {

@@ -21,6 +21,7 @@ use crate::settings::PREFILTERED_FRAMES;
 use crate::state::{Level, ViewerState};
 use egui::{Color32, RichText};
 use lumo_app::output::OutputKind;
+use lumo_app::target::Target;
 use lumo_core::estimate::Mode;
 use lumo_gpu::renderer::FrameStats;
 
@@ -38,6 +39,10 @@ pub struct FrameInfo {
     /// The prefiltered IBL is being baked.
     pub baking: bool,
     pub last_screenshot: Option<String>,
+    /// A bake for an engine under way: its target and the fraction done.
+    pub export: Option<(Target, f32)>,
+    /// What the last one wrote or downloaded, or why it failed.
+    pub last_export: Option<String>,
 }
 
 /// What the panel asks of the app beyond state changes.
@@ -45,6 +50,8 @@ pub struct FrameInfo {
 pub struct UiOutput {
     /// A screenshot of this kind (PNG or EXR) to write.
     pub screenshot: Option<OutputKind>,
+    /// Bake the environment for this engine ([`crate::export`]).
+    pub export: Option<Target>,
     /// The image area in physical pixels (for rendering at window size).
     pub viewport_px: Option<(usize, usize)>,
     pub restart: bool,
@@ -107,6 +114,7 @@ fn panel(ui: &mut egui::Ui, state: &mut ViewerState, info: &FrameInfo, out: &mut
             ui.label(RichText::new(format!("wrote {p}")).small());
         }
     });
+    section(ui, "Bake for an engine", false, |ui| bake(ui, info, out));
     section(ui, "Log", false, |ui| {
         for m in state.messages().iter().rev().take(40) {
             let color = match m.level {
@@ -117,6 +125,46 @@ fn panel(ui: &mut egui::Ui, state: &mut ViewerState, info: &FrameInfo, out: &mut
             ui.label(RichText::new(&m.text).small().color(color));
         }
     });
+}
+
+/// The environment baked as `lumo bake ENV --target T` bakes it: files
+/// beside the screenshots, or a page's download.
+fn bake(ui: &mut egui::Ui, info: &FrameInfo, out: &mut UiOutput) {
+    let id = egui::Id::unique("lumo-bake-target");
+    let mut target: Target = ui.data_mut(|d| d.get_temp(id)).unwrap_or(Target::Bevy);
+    ui.horizontal(|ui| {
+        egui::ComboBox::from_id_salt("lumo-bake-target")
+            .selected_text(target.name())
+            .show_ui(ui, |ui| {
+                for t in Target::ALL {
+                    ui.selectable_value(&mut target, t, t.name());
+                }
+            });
+        let idle = info.export.is_none();
+        let what = if cfg!(target_arch = "wasm32") {
+            "Bake and download"
+        } else {
+            "Bake"
+        };
+        if ui
+            .add_enabled(idle, egui::Button::new(what))
+            .on_hover_text("the map as loaded, baked as `lumo bake MAP --target T` bakes it (rotation and intensity are the engine's)")
+            .clicked()
+        {
+            out.export = Some(target);
+        }
+    });
+    ui.data_mut(|d| d.insert_temp(id, target));
+    if let Some((t, f)) = info.export {
+        ui.add(egui::ProgressBar::new(f).show_percentage().text(format!(
+            "baking for {}… {:.0} %",
+            t.name(),
+            100.0 * f
+        )));
+    }
+    if let Some(m) = &info.last_export {
+        ui.label(RichText::new(m).small());
+    }
 }
 
 fn status(ui: &mut egui::Ui, state: &ViewerState, info: &FrameInfo) {
