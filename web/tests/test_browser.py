@@ -109,15 +109,22 @@ def browser():
     d.quit()
 
 
+# The slowest answer of the page to `data` since the last reset: a page
+# whose thread is busy (a map decoding) answers late.
+SLOWEST = [0.0]
+
+
 def data(browser, key):
     """One of the canvas' data attributes. A page busy on its thread (a
-    map decoding, the prefiltered mode's bake) answers nothing until it is
-    done: asked again then."""
+    map decoding) answers nothing until it is done: asked again then."""
     from selenium.common.exceptions import TimeoutException
 
+    t0 = time.time()
     for _ in range(60):
         try:
-            return browser.execute_script(f"return document.getElementById('lumo').dataset['{key}'] || ''")
+            v = browser.execute_script(f"return document.getElementById('lumo').dataset['{key}'] || ''")
+            SLOWEST[0] = max(SLOWEST[0], time.time() - t0)
+            return v
         except TimeoutException:
             continue
     pytest.fail("the page stayed busy for ten minutes")
@@ -277,8 +284,14 @@ def test_page_matches_the_native_gpu_render(server, browser, tmp_path, mode):
     page_args, render_args = CASES[mode]
     browser.get(server + "?args=" + page_args.replace(" ", "+"))
     wait_for(browser, "the device", lambda: data(browser, "state") == "running")
+    SLOWEST[0] = 0.0
     img, w, h = settled_pixels(browser)
     assert w > 100 and h > 100, (w, h)
+    # The prefiltered mode's IBL bakes in the page's Web Worker: the page
+    # answers meanwhile (it stalled ~20 s when the bake ran on its thread).
+    print(f"{mode}: slowest answer of the page {1000 * SLOWEST[0]:.0f} ms")
+    if mode == "prefiltered":
+        assert SLOWEST[0] < 2.0, f"the page stalled {SLOWEST[0]:.1f} s during the bake"
     assert_close(f"spheres, axes, {mode}", img,
                  render(tmp_path, mode, render_args.split(), w, h))
 

@@ -164,6 +164,120 @@ pub fn bake_ibl_with(
     extract: Option<&ExtractOptions>,
     progress: &(dyn Fn(usize) + Sync),
 ) -> lumo_core::estimate::prefiltered::PrefilteredIbl {
+    bake_map(env, extract, progress).into_ibl(scene, env.rotation_deg(), env.intensity)
+}
+
+/// The part of the `prefiltered` mode's data that depends on the map
+/// alone (the costly part): what a browser page's worker bakes and hands
+/// back ([`bake_map`]).
+#[derive(Clone)]
+pub struct BakedMap {
+    /// The GGX-prefiltered chain (mip 0 the whole map).
+    pub specular: CubeMap,
+    /// SH9 irradiance of the map, or of its rest without the lights.
+    pub irradiance: lumo_core::bake::sh::Sh9,
+    /// The extracted bright sources (empty without extraction).
+    pub lights: Vec<lumo_core::estimate::caps::CapLight>,
+}
+
+impl BakedMap {
+    /// The mode's data for `scene` (its DFG tables, [`dfg_tables`]), the
+    /// map turned by `rotation_deg` and scaled by `intensity`.
+    pub fn into_ibl(
+        self,
+        scene: &lumo_core::scene::Scene,
+        rotation_deg: f32,
+        intensity: f32,
+    ) -> lumo_core::estimate::prefiltered::PrefilteredIbl {
+        lumo_core::estimate::prefiltered::PrefilteredIbl::new(
+            self.specular,
+            self.irradiance,
+            dfg_tables(scene),
+            rotation_deg,
+            intensity,
+        )
+        .with_lights(&self.lights)
+    }
+}
+
+impl BakedMap {
+    /// The whole as one run of f32s (levels with their sizes, SH, lights):
+    /// how a page's worker sends it back, exactly.
+    pub fn to_f32s(&self) -> Vec<f32> {
+        let mut v = vec![self.specular.levels.len() as f32];
+        for l in &self.specular.levels {
+            v.push(l.size as f32);
+            for f in &l.faces {
+                v.extend(f.iter().flat_map(|t| t.to_array()));
+            }
+        }
+        v.extend(self.irradiance.coeffs.iter().flat_map(|c| c.to_array()));
+        v.push(self.lights.len() as f32);
+        for c in &self.lights {
+            v.extend(c.direction.to_array());
+            v.push(c.one_minus_cos);
+            v.extend(c.radiance.to_array());
+        }
+        v
+    }
+
+    /// [`Self::to_f32s`] read back; Err on a run of another shape.
+    pub fn from_f32s(v: &[f32]) -> Result<BakedMap, String> {
+        use lumo_core::glam::Vec3;
+        let mut at = 0usize;
+        let mut take = |n: usize| -> Result<&[f32], String> {
+            let s = v.get(at..at + n).ok_or("a baked map cut short")?;
+            at += n;
+            Ok(s)
+        };
+        let count = |x: f32, max: usize| -> Result<usize, String> {
+            let n = x as usize;
+            (x >= 0.0 && x.fract() == 0.0 && n <= max)
+                .then_some(n)
+                .ok_or_else(|| format!("a baked map with a bad count {x}"))
+        };
+        let vec3s = |s: &[f32]| s.chunks_exact(3).map(Vec3::from_slice).collect::<Vec<_>>();
+        let levels = count(take(1)?[0], 16)?;
+        let mut out = Vec::with_capacity(levels);
+        for _ in 0..levels {
+            let size = count(take(1)?[0], 4096)?;
+            let faces: [Vec<Vec3>; 6] = std::array::from_fn(|_| Vec::new());
+            let mut faces = faces;
+            for f in &mut faces {
+                *f = vec3s(take(3 * size * size)?);
+            }
+            out.push(CubeLevel::new(size, faces));
+        }
+        let sh = vec3s(take(27)?);
+        let n = count(take(1)?[0], 4096)?;
+        let mut lights = Vec::with_capacity(n);
+        for _ in 0..n {
+            let c = take(7)?;
+            lights.push(lumo_core::estimate::caps::CapLight {
+                direction: Vec3::from_slice(&c[0..3]),
+                one_minus_cos: c[3],
+                radiance: Vec3::from_slice(&c[4..7]),
+            });
+        }
+        if at != v.len() {
+            return Err("a baked map with trailing values".into());
+        }
+        Ok(BakedMap {
+            specular: CubeMap { levels: out },
+            irradiance: lumo_core::bake::sh::Sh9 {
+                coeffs: std::array::from_fn(|i| sh[i]),
+            },
+            lights,
+        })
+    }
+}
+
+/// The map's part of [`bake_ibl_with`].
+pub fn bake_map(
+    env: &lumo_core::environment::Environment,
+    extract: Option<&ExtractOptions>,
+    progress: &(dyn Fn(usize) + Sync),
+) -> BakedMap {
     use lumo_core::bake::{samples::default_samples, sh};
     let m = env.cube.mip_count();
     let split = extract
@@ -198,14 +312,11 @@ pub fn bake_ibl_with(
             Vec::new(),
         ),
     };
-    lumo_core::estimate::prefiltered::PrefilteredIbl::new(
+    BakedMap {
         specular,
         irradiance,
-        dfg_tables(scene),
-        env.rotation_deg(),
-        env.intensity,
-    )
-    .with_lights(&lights)
+        lights,
+    }
 }
 
 /// Size of the DFG tables of the `prefiltered` mode (the size it has used

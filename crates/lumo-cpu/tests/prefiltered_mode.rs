@@ -121,3 +121,46 @@ fn prefiltered_approximates_the_reference_on_a_smooth_map() {
         assert!(mean_rel < 0.06, "{name}: {mean_rel}");
     }
 }
+
+/// A browser page's worker bakes the map part (`bake_map`) and sends it
+/// back as f32s: read back, it is the same chain, SH and lights to the bit,
+/// and the image the page renders from it is `bake_ibl`'s.
+#[test]
+fn the_baked_map_travels_as_f32s_exactly() {
+    use lumo_cpu::bake::{bake_map, BakedMap};
+    let mut img = builtin_image("sky").unwrap();
+    // A small bright patch: the extraction finds a light to carry.
+    for y in 10..13 {
+        for x in 40..43 {
+            let w = img.width;
+            img.pixels[y * w + x] = Vec3::splat(5000.0);
+        }
+    }
+    let env = Environment::from_equirect(img, 0.0, 1.0);
+    let opts = lumo_core::environment::extract::ExtractOptions::default();
+    let map = bake_map(&env, Some(&opts), &|_| {});
+    assert!(!map.lights.is_empty(), "the patch is extracted");
+    let wire = map.to_f32s();
+    let back = BakedMap::from_f32s(&wire).unwrap();
+    assert_eq!(
+        back.to_f32s().iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+        wire.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+    );
+    let scene = one_sphere(Preset::Gold.material(0.3), 24);
+    let settings = RenderSettings {
+        mode: Mode::Prefiltered,
+        ..RenderSettings::default()
+    };
+    let direct = render_with(&scene, &env, Some(&bake_ibl(&scene, &env, &|_| {})), &settings, &|_| {});
+    let via = render_with(
+        &scene,
+        &env,
+        Some(&back.into_ibl(&scene, env.rotation_deg(), env.intensity)),
+        &settings,
+        &|_| {},
+    );
+    assert_eq!(direct.pixels, via.pixels);
+    for bad in [&wire[..wire.len() - 1], &[3.5][..], &[]] {
+        assert!(BakedMap::from_f32s(bad).is_err());
+    }
+}

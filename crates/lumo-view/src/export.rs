@@ -7,8 +7,8 @@
 //!
 //! - On the desktop a thread bakes, and the set is written beside the
 //!   screenshots (each file atomically; all or none).
-//! - In a browser page a Web Worker bakes (web/worker.js runs
-//!   [`bake_zip`] in its own instance of the page's wasm), so the page
+//! - In a browser page a Web Worker bakes (`crate::worker`: web/worker.js
+//!   runs [`bake_zip`] in its own instance of the page's wasm), so the page
 //!   keeps drawing and the progress bar moves; the set arrives as one
 //!   `NAME-T.zip` download (browsers make no folders). Where no worker
 //!   can start, the bake runs on the page's thread and the page waits.
@@ -91,7 +91,7 @@ pub struct Export {
     rx: Receiver<Result<String, String>>,
     /// Kept alive while the bake runs (the page's worker and its handler).
     #[cfg(target_arch = "wasm32")]
-    _worker: Option<web::Running>,
+    _worker: Option<crate::worker::Running>,
 }
 
 impl Export {
@@ -102,7 +102,7 @@ impl Export {
         #[cfg(target_arch = "wasm32")]
         {
             let _ = dir;
-            let worker = web::start(t, source, done.clone(), tx)?;
+            let worker = crate::worker::export(t, source, done.clone(), tx)?;
             Ok(Export {
                 target: t,
                 done,
@@ -139,9 +139,6 @@ impl Export {
         }
     }
 }
-
-#[cfg(target_arch = "wasm32")]
-mod web;
 
 #[cfg(test)]
 mod tests {

@@ -24,6 +24,8 @@
 //! - [`export`]: the environment baked for an engine (`--target`): files
 //!   beside the screenshots, or a page's zip download (a Web Worker bakes).
 //! - [`ui`]: the egui panel and the image view.
+//! - `worker` (wasm32): the page's Web Worker for both bakes (the
+//!   prefiltered IBL's map, the bake for an engine).
 //! - `app`: the winit application — window and device, frames, scripted
 //!   runs and the benchmark, captures.
 
@@ -41,6 +43,8 @@ pub mod ui;
 
 mod app;
 mod fonts;
+#[cfg(target_arch = "wasm32")]
+mod worker;
 
 #[cfg(not(target_arch = "wasm32"))]
 pub use app::run;

@@ -3,7 +3,8 @@
 //! importance tables) and the prefiltered IBL baked from it (GGX mips, SH9
 //! irradiance, DFG tables — `lumo_cpu::bake::bake_ibl`, the bake `lumo
 //! render --mode prefiltered` runs). The bake takes a second or more, so it
-//! runs on a worker thread while the view keeps drawing; [`ShadingData::sync`]
+//! runs on a worker thread (a page: its Web Worker, `crate::worker`) while
+//! the view keeps drawing; [`ShadingData::sync`]
 //! brings the renderer's estimator in line with the chosen mode whenever the
 //! mode, the environment, its rotation or intensity, or the BRDF model change.
 
@@ -35,6 +36,9 @@ pub struct ShadingData {
     /// The BRDF model the IBL's DFG tables were computed for.
     ibl_brdf: Option<BrdfModel>,
     bake: Option<(u64, BrdfModel, Receiver<PrefilteredIbl>)>,
+    /// A page's bake worker (dropped with its bake: a stale one stops).
+    #[cfg(target_arch = "wasm32")]
+    worker: Option<crate::worker::Running>,
 }
 
 impl ShadingData {
@@ -46,6 +50,8 @@ impl ShadingData {
             ibl: None,
             ibl_brdf: None,
             bake: None,
+            #[cfg(target_arch = "wasm32")]
+            worker: None,
         }
     }
 
@@ -60,6 +66,10 @@ impl ShadingData {
         self.reference_for = None;
         self.ibl = None;
         self.bake = None;
+        #[cfg(target_arch = "wasm32")]
+        {
+            self.worker = None;
+        }
     }
 
     /// A new renderer holds none of the uploads.
@@ -88,6 +98,10 @@ impl ShadingData {
         };
         let (generation, brdf) = (*generation, *brdf);
         self.bake = None;
+        #[cfg(target_arch = "wasm32")]
+        {
+            self.worker = None;
+        }
         match got {
             Some(ibl) if generation == self.generation => {
                 self.ibl = Some((generation, ibl));
@@ -103,12 +117,33 @@ impl ShadingData {
         let (tx, rx) = mpsc::channel();
         let brdf = scene.brdf;
         let (env, scene) = (self.env.clone(), scene.clone());
+        // A page bakes the map in its Web Worker (the page keeps drawing),
+        // and makes the scene's IBL of the answer (crate::worker).
+        #[cfg(target_arch = "wasm32")]
+        {
+            self.worker = crate::worker::bake_ibl(env, scene, tx);
+        }
+        #[cfg(not(target_arch = "wasm32"))]
         crate::background::spawn("lumo-ibl-bake", move || {
             // A newer environment may have made this bake moot.
             let _ = tx.send(lumo_cpu::bake::bake_ibl(&scene, &env, &|_| {}));
         })?;
         self.bake = Some((self.generation, brdf, rx));
         Ok(())
+    }
+
+    /// The worker's side of a page's map bake: `lumo_cpu::bake::bake_map`
+    /// of the equirect `rgb` (`width` × `height`) as an environment of its
+    /// own (the page's is made from the same texels by the same code), with
+    /// `bake_ibl`'s extraction, as f32s ([`lumo_cpu::bake::BakedMap::to_f32s`]).
+    pub fn bake_map_f32s(width: usize, height: usize, rgb: &[f32]) -> Result<Vec<f32>, String> {
+        let pixels = rgb.chunks_exact(3).map(lumo_core::glam::Vec3::from_slice).collect();
+        let image = lumo_core::image::Image::from_pixels(width, height, pixels)
+            .filter(|_| rgb.len() == 3 * width * height)
+            .ok_or_else(|| format!("a map bake of {width}×{height} texels was given {} values", rgb.len()))?;
+        let env = Environment::from_equirect(image, 0.0, 1.0);
+        let extract = lumo_core::environment::extract::ExtractOptions::default();
+        Ok(lumo_cpu::bake::bake_map(&env, Some(&extract), &|_| {}).to_f32s())
     }
 
     /// Make the renderer shade as `settings.mode` asks, for `scene` (its
@@ -166,5 +201,31 @@ impl ShadingData {
                 Ok(SyncState::Ready)
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ShadingData;
+    use lumo_core::scene::{EnvSource, EnvironmentSpec};
+
+    /// The page's worker bakes the map from the texels of the page's own
+    /// environment (turned and scaled there): the same values, to the bit,
+    /// as the map bake of that environment.
+    #[test]
+    fn the_workers_map_bake_is_the_pages() {
+        let spec = EnvironmentSpec {
+            source: EnvSource::Builtin("sky".into()),
+            rotation_deg: 30.0,
+            intensity: 2.0,
+        };
+        let env = lumo_app::environment::load(&spec).unwrap().env;
+        let img = env.equirect.image();
+        let rgb: Vec<f32> = img.pixels.iter().flat_map(|p| p.to_array()).collect();
+        let worker = ShadingData::bake_map_f32s(img.width, img.height, &rgb).unwrap();
+        let extract = lumo_core::environment::extract::ExtractOptions::default();
+        let page = lumo_cpu::bake::bake_map(&env, Some(&extract), &|_| {}).to_f32s();
+        assert!(worker.iter().map(|v| v.to_bits()).eq(page.iter().map(|v| v.to_bits())));
+        assert!(ShadingData::bake_map_f32s(4, 2, &[0.0; 5]).is_err());
     }
 }

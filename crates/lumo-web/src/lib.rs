@@ -17,6 +17,9 @@
 //! - `bake_zip(target, builtin, name, width, height, rgb, progress)`: the
 //!   bake itself, which web/worker.js runs in a Web Worker (its own
 //!   instance of this wasm): lumo-view's `export::bake_zip`.
+//! - `bake_map(width, height, rgb)`: the prefiltered mode's map bake, which
+//!   the worker runs for the viewer (lumo-view's
+//!   `ShadingData::bake_map_f32s`).
 //!
 //! The viewer reports its progress on the canvas' `data-*` attributes
 //! (lumo-view's `app::web`). Everything here but the argument parsing is
@@ -118,6 +121,13 @@ mod page {
         /// must be `Sync` (rayon's), a JS function is not, and a worker has
         /// one thread.
         static PROGRESS: std::cell::RefCell<Option<(js_sys::Function, f32)>> = const { std::cell::RefCell::new(None) };
+    }
+
+    /// The worker's map bake for the prefiltered mode (web/worker.js).
+    #[wasm_bindgen]
+    pub fn bake_map(width: u32, height: u32, rgb: Vec<f32>) -> Result<Vec<f32>, JsValue> {
+        lumo_view::shading::ShadingData::bake_map_f32s(width as usize, height as usize, &rgb)
+            .map_err(|e| JsValue::from_str(&e))
     }
 
     /// The worker's entry (web/worker.js): the zip's name and bytes as
