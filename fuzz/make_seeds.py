@@ -14,6 +14,8 @@ renders with; its .sh.json and .lights.json are the JSON seeds):
   lumo bake axes ... --format rgba32f --zstd 1 ... -o rgba32f_zstd.ktx2
   lumo bake sky ... --format rgba16f --zstd 19 ... -o rgba16f_zstd.ktx2
   lumo bake axes --size 8 --samples 4 --target bevy -o bevy   (both .ktx2)
+  lumo bake axes --size 8 --samples 4 --target bevy --format bc6h -o bevy   (both .ktx2)
+  lumo bake sky --size 8 --samples 4 --lut-size 4 --format bc6h --no-extract -o bc6h.ktx2
   lumo bake axes --size 16 --samples 4 --target filament -o fil  (axes_ibl.ktx, axes_skybox.ktx)
 """
 import base64, json, os, struct, sys, zlib

@@ -8,10 +8,11 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use lumo_app::args::DeviceArgs;
 use lumo_app::bake::{self, MipMapping, Request};
 use lumo_app::bundle::{BundlePaths, IblBundle};
+use lumo_app::target::settings::Overrides;
 use lumo_app::target::{self, Target};
 use lumo_app::Notes;
 use lumo_core::brdf::BrdfModel;
-use lumo_io::ktx2::{Ktx2Encoding, Ktx2Format};
+use lumo_io::ktx2::Ktx2Format;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -100,115 +101,34 @@ pub struct BakeArgs {
     pub quiet: bool,
 }
 
-fn format_name(f: Ktx2Format) -> &'static str {
-    match f {
-        Ktx2Format::Rgba16Float => "rgba16f",
-        Ktx2Format::B10G11R11Ufloat => "b10g11r11",
-        Ktx2Format::E5B9G9R9Ufloat => "rgb9e5",
-        Ktx2Format::Rgba32Float => "rgba32f",
-    }
-}
+pub use lumo_app::target::settings::Settings;
 
-/// The flags resolved against the target's preset, checked once for
-/// every input of the run.
-pub struct Settings {
-    pub target: Target,
-    pub encoding: Ktx2Encoding,
-    pub extract: bool,
-    /// The request of every input, `source` replaced per input.
-    pub template: Request,
-}
-
-impl Settings {
-    pub fn of(args: &BakeArgs) -> Result<Settings, String> {
-        let t = args.target;
-        let preset = t.preset();
-        let fixed = |flag: &str| format!("--target {}: {flag} is fixed by the consumer", t.name());
-        if args.format.is_some() && preset.fixed_format {
-            return Err(fixed("--format"));
-        }
-        let zstd_level = match args.zstd {
-            None => preset.encoding.zstd_level,
-            Some(0) => None,
-            Some(l) if (1..=22).contains(&l) => {
-                if preset.no_zstd {
-                    return Err(format!(
-                        "--target {}: its loader reads uncompressed KTX files only (no --zstd)",
-                        t.name()
-                    ));
-                }
-                Some(l)
-            }
-            Some(l) => return Err(format!("--zstd {l} outside 0..22")),
-        };
-        let encoding = Ktx2Encoding {
-            format: args.format.unwrap_or(preset.encoding.format),
-            zstd_level,
-        };
-        if args.mapping.is_some() && t == Target::Filament {
-            return Err(fixed("--mapping"));
-        }
-        let lut_size = args.lut_size.unwrap_or(preset.lut_size);
-        if lut_size == 0 && matches!(t, Target::Lumo | Target::Gltf) {
-            return Err(format!("--lut-size 0: --target {} writes the DFG table", t.name()));
-        }
-        let size = args.size.unwrap_or(preset.size);
-        let irradiance_size = match preset.irradiance_size {
-            Some(n) => Some(args.irradiance_size.unwrap_or(n)),
-            None => args.irradiance_cube.then_some(args.irradiance_size.unwrap_or(32)),
-        };
-        if let Some(n) = irradiance_size {
-            if !(1..=256).contains(&n) {
-                return Err(format!("--irradiance-size {n} outside 1..256"));
-            }
-        }
-        let extract = if args.extract {
-            true
+/// The flags as overrides of the target's preset, resolved by lumo-app
+/// (the same resolution `lumo.bake(..., target=T)` runs).
+pub fn settings_of(args: &BakeArgs) -> Result<Settings, String> {
+    let overrides = Overrides {
+        size: args.size,
+        mips: args.mips,
+        mapping: args.mapping,
+        samples: args.samples,
+        format: args.format,
+        zstd: args.zstd,
+        brdf: args.brdf,
+        lut_size: args.lut_size,
+        irradiance_cube: args.irradiance_cube,
+        irradiance_size: args.irradiance_size,
+        extract: if args.extract {
+            Some(true)
         } else if args.no_extract {
-            false
+            Some(false)
         } else {
-            preset.extract
-        };
-        let template = Request {
-            source: lumo_core::scene::EnvSource::Builtin("sky".into()),
-            size,
-            mips: args.mips.or((preset.mips)(size)),
-            mapping: args.mapping.unwrap_or(preset.mapping),
-            max_samples: args.samples,
-            brdf: args.brdf,
-            lut_size,
-            irradiance_size,
-            device: args.device.device,
-            adapter: args.device.adapter.adapter,
-            threads: args.threads,
-            extract,
-        };
-        template.validate()?;
-        Ok(Settings {
-            target: t,
-            encoding,
-            extract,
-            template,
-        })
-    }
-
-    /// What the run was asked (the manifest's `settings`).
-    pub fn json(&self) -> serde_json::Value {
-        let r = &self.template;
-        serde_json::json!({
-            "target": self.target.name(),
-            "size": r.size,
-            "mips": r.validate().ok(),
-            "mapping": format!("{:?}", r.mapping).to_lowercase(),
-            "format": format_name(self.encoding.format),
-            "zstd": self.encoding.zstd_level,
-            "samples": r.max_samples,
-            "brdf": format!("{:?}", r.brdf),
-            "lut_size": r.lut_size,
-            "irradiance_size": r.irradiance_size,
-            "extract": self.extract,
-        })
-    }
+            None
+        },
+        device: args.device.device,
+        adapter: args.device.adapter.adapter,
+        threads: args.threads,
+    };
+    Settings::resolve(args.target, &overrides)
 }
 
 /// Extensions of files `-o` cannot be (a folder or a .ktx2 is expected):
@@ -224,7 +144,7 @@ pub fn run(args: BakeArgs) -> Result<(), String> {
             args.output.display()
         ));
     }
-    let settings = Settings::of(&args)?;
+    let settings = settings_of(&args)?;
     let looks_batch = args.env.len() > 1
         || args.shard.is_some()
         || args.manifest.is_some()
@@ -359,7 +279,7 @@ fn run_bundle(
         "baked {} ({}², {mips} mips, {}) + {} + {} in {secs:.2} s (prefilter {t_prefilter:.2} s); mip roughness {}",
         output.display(),
         req.size,
-        format_name(settings.encoding.format),
+        settings.encoding.format.name(),
         paths.sh.display(),
         paths.dfg.display(),
         bundle
@@ -383,7 +303,7 @@ fn run_bundle(
 
 #[cfg(test)]
 mod tests {
-    use super::{BakeArgs, Settings};
+    use super::{settings_of, BakeArgs};
     use clap::{Parser, ValueEnum};
     use lumo_app::target::Target;
 
@@ -401,11 +321,20 @@ mod tests {
         assert_eq!(Target::ALL.len(), Target::value_variants().len());
         for t in Target::value_variants() {
             let w = Words::try_parse_from(["bake", "sky", "-o", "out", "--target", t.name()]).unwrap();
-            let s = Settings::of(&w.bake).unwrap();
+            let s = settings_of(&w.bake).unwrap();
             let (req, encoding) = t.default_request(s.template.source.clone());
             assert_eq!(format!("{:?}", s.template), format!("{req:?}"), "{}", t.name());
             assert_eq!(format!("{:?}", s.encoding), format!("{encoding:?}"), "{}", t.name());
             assert_eq!(s.extract, req.extract);
+        }
+    }
+
+    /// `Ktx2Format::name` (the manifest's "format", Bevy's file names) is
+    /// the `--format` value that selects it.
+    #[test]
+    fn format_names_are_the_flag_values() {
+        for f in lumo_io::ktx2::Ktx2Format::value_variants() {
+            assert_eq!(f.to_possible_value().unwrap().get_name(), f.name());
         }
     }
 }

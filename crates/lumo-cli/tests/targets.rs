@@ -125,6 +125,67 @@ fn bevy_pair_is_rgb9e5_zstd_and_z_reflected() {
     assert!(worst < 0.03, "bevy diffuse vs lumo's E/pi: {worst}");
 }
 
+/// `--format bc6h`: the pair as Bevy loads it on desktop GPUs — BC6H
+/// blocks (Vulkan 143) under Zstandard, whole 4×4 blocks per face down to
+/// the 1² mip — decoded by `bcdec_rs` within BC6H's precision of lumo's
+/// own chain (reflected like the rgb9e5 pair), at a quarter of its bytes.
+#[test]
+fn bevy_pair_in_bc6h() {
+    let dir = scratch("bevy_bc6h");
+    write_input(&dir);
+    std::fs::create_dir_all(dir.join("ref")).unwrap();
+    let (reference, _) = lumo_bundle(&dir);
+    bake(&dir, &["--target", "bevy", "-o", "rgb9e5"]);
+    bake(&dir, &["--target", "bevy", "--format", "bc6h", "-o", "bc6h"]);
+    let spec = dir.join("bc6h/env_specular_bc6h_zstd.ktx2");
+    let diff = dir.join("bc6h/env_diffuse_bc6h_zstd.ktx2");
+    let (h, levels) = ktx2_levels(&spec);
+    assert_eq!(h.format, Some(ktx2::Format::BC6H_UFLOAT_BLOCK));
+    assert_eq!(h.supercompression_scheme, Some(ktx2::SupercompressionScheme::Zstandard));
+    assert_eq!((h.pixel_width, h.face_count, h.level_count), (32, 6, 6));
+    for (m, level) in levels.iter().enumerate() {
+        assert_eq!(level.len(), 6 * 16 * (32usize >> m).div_ceil(4).pow(2), "mip {m}");
+    }
+    // Mip 0, every texel: relative RMSE against lumo's chain reflected in z.
+    let (n, blocks) = (32, 8);
+    let (mut se, mut sum) = (0.0f64, 0.0f64);
+    for f in 0..6 {
+        for b in 0..blocks * blocks {
+            let at = 16 * (f * blocks * blocks + b);
+            let mut t = [0f32; 48];
+            bcdec_rs::bc6h_float(&levels[0][at..at + 16], &mut t, 12, false);
+            for i in 0..16 {
+                let (x, y) = ((b % blocks) * 4 + i % 4, (b / blocks) * 4 + i / 4);
+                let c = texel_dir(f, x, y, n);
+                let want = reference.levels[0].bilinear(Vec3::new(c.x, c.y, -c.z));
+                let got = Vec3::new(
+                    t[i / 4 * 12 + i % 4 * 3],
+                    t[i / 4 * 12 + i % 4 * 3 + 1],
+                    t[i / 4 * 12 + i % 4 * 3 + 2],
+                );
+                se += (got - want).length_squared() as f64;
+                sum += want.length_squared() as f64;
+            }
+        }
+    }
+    // This smooth sky varies by < 1 octave per block: BC6H's 16 weights
+    // per endpoint pair give ~1 % there (tests/ktx2_bc6h.rs in lumo-io).
+    let e = (se / sum).sqrt();
+    eprintln!("bevy bc6h mip 0: relative RMSE {:.2} %", 100.0 * e);
+    assert!(e < 0.02, "bevy bc6h mip 0 vs lumo reflected: relative RMSE {e}");
+    let (h, _) = ktx2_levels(&diff);
+    assert_eq!(h.format, Some(ktx2::Format::BC6H_UFLOAT_BLOCK));
+    assert_eq!((h.pixel_width, h.level_count), (32, 1));
+    // A quarter of rgb9e5's bytes before Zstandard: well under half after.
+    let size = |p: &str| std::fs::metadata(dir.join(p)).unwrap().len();
+    let (small, big) = (
+        size("bc6h/env_specular_bc6h_zstd.ktx2") + size("bc6h/env_diffuse_bc6h_zstd.ktx2"),
+        size("rgb9e5/env_specular_rgb9e5_zstd.ktx2") + size("rgb9e5/env_diffuse_rgb9e5_zstd.ktx2"),
+    );
+    eprintln!("bevy pair: bc6h {small} B, rgb9e5 {big} B");
+    assert!(2 * small < big, "bc6h pair {small} B vs rgb9e5 pair {big} B");
+}
+
 #[test]
 fn gltf_layout_is_what_the_ibl_sampler_writes() {
     let dir = scratch("gltf");

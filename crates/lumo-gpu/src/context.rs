@@ -103,13 +103,17 @@ pub struct GrantedFeatures {
     pub timestamp_query: bool,
     /// Fragment-shader invocation counts (overdraw).
     pub pipeline_statistics: bool,
+    /// BC1–7 textures (BC6H cube maps as Bevy loads them; lavapipe and
+    /// desktop GPUs have it, most phones and WebGL do not).
+    pub bc_compression: bool,
 }
 
 impl GrantedFeatures {
     fn wanted(available: wgpu::Features) -> (wgpu::Features, GrantedFeatures) {
         let want = wgpu::Features::SHADER_EARLY_DEPTH_TEST
             | wgpu::Features::TIMESTAMP_QUERY
-            | wgpu::Features::PIPELINE_STATISTICS_QUERY;
+            | wgpu::Features::PIPELINE_STATISTICS_QUERY
+            | wgpu::Features::TEXTURE_COMPRESSION_BC;
         let f = available & want;
         (
             f,
@@ -117,6 +121,7 @@ impl GrantedFeatures {
                 early_depth_test: f.contains(wgpu::Features::SHADER_EARLY_DEPTH_TEST),
                 timestamp_query: f.contains(wgpu::Features::TIMESTAMP_QUERY),
                 pipeline_statistics: f.contains(wgpu::Features::PIPELINE_STATISTICS_QUERY),
+                bc_compression: f.contains(wgpu::Features::TEXTURE_COMPRESSION_BC),
             },
         )
     }

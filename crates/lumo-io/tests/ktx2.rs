@@ -1,7 +1,8 @@
 //! KTX2 cube maps: round trips in each format within the format's
 //! precision, the packings' rounding and saturation, the container checked
 //! independently by the `ktx2` crate, files as other tools write them, and
-//! truncated or corrupt input.
+//! truncated or corrupt input. BC6H, lossy by blocks, has its own file
+//! (tests/ktx2_bc6h.rs).
 
 use std::path::{Path, PathBuf};
 
@@ -83,6 +84,7 @@ fn tolerance(format: Ktx2Format, v: Vec3, c: usize) -> f32 {
         Ktx2Format::E5B9G9R9Ufloat => (v.max_element() * 2f32.powi(-9)).max(2f32.powi(-25)) * slack,
         // Stored as it is.
         Ktx2Format::Rgba32Float => 0.0,
+        Ktx2Format::Bc6hUfloat => unreachable!("BC6H is lossy by blocks: tests/ktx2_bc6h.rs"),
     }
 }
 
@@ -208,7 +210,7 @@ fn ktx2_crate_parses_our_files() {
         let mut prev_offset = usize::MAX;
         for (i, level) in levels.iter().enumerate() {
             let n = 8 >> i;
-            assert_eq!(level.data.len(), 6 * n * n * format.texel_bytes());
+            assert_eq!(level.data.len(), 6 * format.face_bytes(n));
             assert_eq!(level.uncompressed_byte_length, level.data.len() as u64);
             let offset = level.data.as_ptr() as usize - bytes.as_ptr() as usize;
             assert_eq!(offset % align, 0, "{format:?} mip {i} misaligned");

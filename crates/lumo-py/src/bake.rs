@@ -5,8 +5,10 @@ use crate::arrays::{from_level, from_rows};
 use crate::env::{parse, source};
 use crate::progress::{self, collecting, warn_all};
 use crate::{lumo_err, OrLumo};
-use lumo_app::bake::{Baked, MipMapping, Request};
+use lumo_app::bake::{Baked, MipMapping};
 use lumo_app::bundle::{BundlePaths, IblBundle};
+use lumo_app::target::settings::{Overrides, Settings};
+use lumo_app::target::Target;
 use lumo_app::Device;
 use lumo_core::brdf::BrdfModel;
 use lumo_io::ktx2::Ktx2Format;
@@ -15,10 +17,13 @@ use pyo3::prelude::*;
 use std::path::PathBuf;
 
 /// A finished bake: the GGX-prefiltered cube's mips, their roughness, SH9
-/// irradiance and the DFG table.
+/// irradiance and the DFG table; and for whom it was baked (the target,
+/// its texel encoding) and under which name its files go.
 #[pyclass(module = "lumo._lumo", name = "Bake", frozen)]
 pub struct Bake {
     baked: Baked,
+    settings: Settings,
+    name: String,
 }
 
 #[pymethods]
@@ -78,11 +83,46 @@ impl Bake {
         self.baked.stages.clone()
     }
 
-    /// Write the bundle `lumo bake -o PATH` writes: PATH (.ktx2, the chain),
-    /// PATH.sh.json, PATH.dfg.exr; a folder gets `specular.ktx2` & co.
-    #[pyo3(signature = (path, format = "rgba16f", faces = false))]
-    fn write(&self, py: Python<'_>, path: PathBuf, format: &str, faces: bool) -> PyResult<PathBuf> {
-        let format: Ktx2Format = parse("format", format)?;
+    /// Write the files `lumo bake` writes for the bake's target. For
+    /// "lumo": the bundle `lumo bake -o PATH` writes — PATH (.ktx2, the
+    /// chain), PATH.sh.json, PATH.dfg.exr; a folder gets `specular.ktx2` &
+    /// co.; returns the .ktx2 path. For an engine target: its files in the
+    /// folder PATH (created if missing) under `name` (default: the
+    /// environment's), as `lumo bake ENV --target T -o PATH`; returns
+    /// their paths. `format` (lumo only; default the bake's) picks the
+    /// bundle's texel format.
+    #[pyo3(signature = (path, format = None, faces = false, name = None))]
+    fn write(
+        &self,
+        py: Python<'_>,
+        path: PathBuf,
+        format: Option<&str>,
+        faces: bool,
+        name: Option<String>,
+    ) -> PyResult<PyObject> {
+        let target = self.settings.target;
+        if target != Target::Lumo {
+            if format.is_some() || faces {
+                return Err(lumo_err(format!(
+                    "target '{}': its format is chosen at bake(..., format=), and it writes no faces",
+                    target.name()
+                )));
+            }
+            let name = name.unwrap_or_else(|| self.name.clone());
+            let encoding = self.settings.encoding;
+            let files = py
+                .allow_threads(|| {
+                    std::fs::create_dir_all(&path)
+                        .map_err(|e| format!("{}: cannot create the output folder: {e}", path.display()))?;
+                    target.encode_baked(&self.baked, &path, &name, encoding)?.commit()
+                })
+                .or_lumo()?;
+            return Ok(files.into_pyobject(py)?.into_any().unbind());
+        }
+        let mut encoding = self.settings.encoding;
+        if let Some(f) = format {
+            encoding.format = parse::<Ktx2Format>("format", f)?;
+        }
         let out = if path.is_dir() {
             path.join("specular.ktx2")
         } else {
@@ -96,9 +136,15 @@ impl Bake {
         }
         lumo_app::output::check_folder(&out).or_lumo()?;
         let b = &self.baked;
-        let bundle = IblBundle::of(b, format.into(), faces);
+        let bundle = IblBundle::of(b, encoding, faces);
         py.allow_threads(|| bundle.write(&BundlePaths::of(&out))).or_lumo()?;
-        Ok(out)
+        Ok(out.into_pyobject(py)?.into_any().unbind())
+    }
+
+    /// The target the bake is for ("lumo", "bevy", "gltf", ...).
+    #[getter]
+    fn target(&self) -> &'static str {
+        self.settings.target.name()
     }
 
     fn __repr__(&self) -> String {
@@ -107,54 +153,74 @@ impl Bake {
     }
 }
 
-/// bake(env, size=256, samples=None, brdf="frostbite", target="lumo", mips=None,
-///      lut_size=64, mapping="linear", device="cpu", threads=None, progress=None,
-///      extract=True) -> Bake
+/// bake(env, size=None, samples=None, brdf="frostbite", target="lumo", mips=None,
+///      lut_size=None, mapping=None, device="cpu", threads=None, progress=None,
+///      extract=None, format=None, zstd=None, irradiance_size=None) -> Bake
 ///
-/// The prefiltered IBL `lumo bake` computes (see the `lumo` package docs).
+/// The prefiltered IBL `lumo bake` computes (see the `lumo` package docs):
+/// every `None` is the target's preset, resolved as the command resolves
+/// its flags (lumo-app `target::settings`), so `lumo.bake(x, target=T,
+/// size=S).write(DIR)` writes what `lumo bake x --target T --size S -o
+/// DIR` writes.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
-#[pyo3(signature = (env, size = 256, samples = None, brdf = "frostbite", target = "lumo", mips = None,
-    lut_size = 64, mapping = "linear", device = "cpu", threads = None, progress = None, extract = true))]
+#[pyo3(signature = (env, size = None, samples = None, brdf = "frostbite", target = "lumo", mips = None,
+    lut_size = None, mapping = None, device = "cpu", threads = None, progress = None, extract = None,
+    format = None, zstd = None, irradiance_size = None))]
 pub fn bake(
     py: Python<'_>,
     env: &Bound<'_, PyAny>,
-    size: usize,
+    size: Option<usize>,
     samples: Option<u32>,
     brdf: &str,
     target: &str,
     mips: Option<usize>,
-    lut_size: usize,
-    mapping: &str,
+    lut_size: Option<usize>,
+    mapping: Option<&str>,
     device: &str,
     threads: Option<usize>,
     progress: Option<&Bound<'_, PyAny>>,
-    extract: bool,
+    extract: Option<bool>,
+    format: Option<&str>,
+    zstd: Option<i32>,
+    irradiance_size: Option<usize>,
 ) -> PyResult<Bake> {
-    if target != "lumo" {
+    let t = parse::<Target>("target", target)?;
+    if !t.bakes_chain() {
         return Err(lumo_err(format!(
-            "target '{target}': only 'lumo' (lumo's bundle) is built so far"
+            "target '{target}': three.js prefilters the map itself; `lumo bake ENV --target three -o DIR` \
+             writes the cleaned panorama it loads"
         )));
     }
-    let req = Request {
-        source: source(env)?,
+    let overrides = Overrides {
         size,
         mips,
-        mapping: parse::<MipMapping>("mapping", mapping)?,
-        max_samples: samples,
+        mapping: mapping.map(|m| parse::<MipMapping>("mapping", m)).transpose()?,
+        samples,
+        format: format.map(|f| parse::<Ktx2Format>("format", f)).transpose()?,
+        zstd,
         brdf: parse::<BrdfModel>("brdf", brdf)?,
         lut_size,
-        irradiance_size: None,
+        irradiance_cube: false,
+        irradiance_size,
+        extract,
         device: parse::<Device>("device", device)?,
         adapter: Default::default(),
         threads,
-        extract,
     };
+    let settings = Settings::resolve(t, &overrides).or_lumo()?;
+    let mut req = settings.template.clone();
+    req.source = source(env)?;
+    let name = lumo_app::environment::source_name(&req.source);
     let n_mips = req.validate().or_lumo()?;
     let (notes, kept) = collecting();
     let baked = progress::run(py, req.texels(n_mips), progress, |tick| {
         lumo_app::bake::run(&req, &notes, tick)
     });
     warn_all(py, &kept)?;
-    Ok(Bake { baked: baked? })
+    Ok(Bake {
+        baked: baked?,
+        settings,
+        name,
+    })
 }

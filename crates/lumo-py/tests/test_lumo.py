@@ -62,6 +62,25 @@ def test_bake_writes_the_cli_bundle_byte_for_byte(tmp_path):
     assert pathlib.Path(b.write(tmp_path / "out")).name == "specular.ktx2"
 
 
+@pytest.mark.parametrize("target, extra", [("bevy", []), ("bevy", ["--format", "bc6h", "--zstd", "19"]),
+                                           ("gltf", []), ("filament", []), ("cesium", ["--extract"])])
+def test_bake_for_a_target_writes_the_cli_files_byte_for_byte(tmp_path, target, extra):
+    run_cli(tmp_path, "bake", "sky", "--target", target, "--size", "16", "-o", "cli", "-q", *extra)
+    kw = dict(zip([a.lstrip("-") for a in extra[::2]], extra[1::2]))
+    if "zstd" in kw:
+        kw["zstd"] = int(kw["zstd"])
+    if "--extract" in extra:
+        kw = dict(extract=True)
+    b = lumo.bake("sky", size=16, target=target, **kw)
+    assert b.target == target
+    written = b.write(tmp_path / "py")
+    cli_files = sorted(p.relative_to(tmp_path / "cli") for p in (tmp_path / "cli").rglob("*") if p.is_file())
+    py_files = sorted(pathlib.Path(p).relative_to(tmp_path / "py") for p in written)
+    assert py_files == cli_files and cli_files
+    for rel in cli_files:
+        assert (tmp_path / "py" / rel).read_bytes() == (tmp_path / "cli" / rel).read_bytes(), rel
+
+
 def test_bake_from_an_array_equals_the_bake_from_its_file(tmp_path):
     env = lumo.load_env("sky")
     lumo.save(tmp_path / "sky.exr", env)
@@ -167,7 +186,10 @@ def test_bad_input_gets_one_line_naming_it(tmp_path):
         (lambda: lumo.render(scene="nowhere.toml"), "nowhere.toml"),
         (lambda: lumo.render(scene={"sphere": [{"radius": "big"}]}), "<scene dict>.toml: line 3"),
         (lambda: lumo.bake("sky", size=3), "size"),
-        (lambda: lumo.bake("sky", target="bevy"), "bevy"),
+        (lambda: lumo.bake("sky", target="unreal"), "unreal"),
+        (lambda: lumo.bake("sky", target="three"), "three"),
+        (lambda: lumo.bake("sky", target="filament", format="rgba16f"), "--format is fixed"),
+        (lambda: lumo.bake("sky", size=8, target="bevy").write(tmp_path / "b", format="bc6h"), "bake(..., format=)"),
         (lambda: lumo.bake("sky", brdf="phong"), "phong"),
         (lambda: lumo.save(tmp_path / "x.jpg", np.ones((2, 2, 3), np.float32)), "x.jpg"),
         (lambda: lumo.compare(np.ones((2, 2, 3), np.float32), np.ones((2, 3, 3), np.float32)), "2x2"),

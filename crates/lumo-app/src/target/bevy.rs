@@ -43,12 +43,7 @@ pub(super) fn preset(base: Preset) -> Preset {
 
 /// `rgb9e5_zstd`, `rgba16f`, …: the format part of Bevy's asset names.
 fn tag(encoding: Ktx2Encoding) -> String {
-    let f = match encoding.format {
-        Ktx2Format::Rgba16Float => "rgba16f",
-        Ktx2Format::Rgba32Float => "rgba32f",
-        Ktx2Format::B10G11R11Ufloat => "b10g11r11",
-        Ktx2Format::E5B9G9R9Ufloat => "rgb9e5",
-    };
+    let f = encoding.format.name();
     match encoding.zstd_level {
         Some(_) => format!("{f}_zstd"),
         None => f.to_string(),

@@ -34,6 +34,7 @@ mod cesium;
 mod filament;
 pub mod files;
 mod gltf;
+pub mod settings;
 mod three;
 
 use crate::bake::{Baked, MipMapping};

@@ -6,6 +6,8 @@
 // cases (is_multiple_of needs Rust 1.87, the workspace once said 1.80).
 #![allow(dead_code, clippy::manual_is_multiple_of)]
 
+pub mod cube_lookup;
+
 use glam::{Vec2, Vec3};
 use lumo_core::brdf::{Diffuse, Distribution, Shadowing, MIN_ALPHA, MIN_DOT};
 use lumo_core::environment::Environment;

@@ -1,6 +1,6 @@
 //! KTX 2.0 cube maps (Khronos KTX File Format Specification 2.0).
 //!
-//! Writing: a cube map with all its mip levels, in one of four formats
+//! Writing: a cube map with all its mip levels, in one of five formats
 //! ([`Ktx2Format`]), stored as they are or Zstandard-supercompressed level
 //! by level ([`Ktx2Encoding`]; scheme 2, levels then unaligned as the
 //! specification asks); the file carries the identifier, the
@@ -16,7 +16,7 @@
 //! Reading: non-array (layerCount 0 or 1), non-3-D cube maps, stored as
 //! they are or Zstandard-supercompressed (each level inflated into a
 //! buffer of exactly the size its dimensions give, never more), in
-//! RGBA16F, RGB16F, RGBA32F, RGB32F, B10G11R11 or E5B9G9R9 — lumo's own files and those of other tools (glTF-IBL-Sampler
+//! RGBA16F, RGB16F, RGBA32F, RGB32F, B10G11R11, E5B9G9R9 or BC6H — lumo's own files and those of other tools (glTF-IBL-Sampler
 //! writes RGBA16F/RGBA32F). Every offset and length is checked against the
 //! file size before use, so a truncated or corrupt file is an [`IoError`],
 //! never a panic, and nothing is allocated beyond a small multiple of the
@@ -34,6 +34,7 @@
 //!   [`write_ktx2_cube`]) and the Data Format Descriptors;
 //! - `read.rs`: the container reader ([`read_ktx2_cube`],
 //!   [`decode_ktx2_cube`]) with its bounds checks;
+//! - `bc6h.rs`: BC6H faces, encoded and decoded block by block;
 //! - `packed.rs`: the packed floats (f32 → half saturating, B10G11R11,
 //!   E5B9G9R9), pure bit arithmetic that knows nothing of files;
 //! - `metadata.rs`: lumo's own key/value schema on top of the container —
@@ -54,15 +55,25 @@
 //!   channel's absolute error is ≤ 2⁻⁹ (0.2 %) of the texel's largest
 //!   channel (so small channels next to a bright one lose relative
 //!   precision), max 65408, smallest non-zero step 2⁻²⁴. 4 bytes per texel.
+//! - BC6H (unsigned, `bc6h.rs`): each 4×4 block holds two or four
+//!   endpoints in a 16-bit-float-like integer space and 3- or 4-bit
+//!   interpolation weights, so a texel's error depends on its neighbours:
+//!   smooth prefiltered mips come through within a few per cent, a sharp
+//!   sun edge in mip 0 loses more (docs/targets.md has the figures). The
+//!   encoder is Intel's ISPC Texture Compressor kernel as the
+//!   `block_compression` crate ports it, at [`BC6H_SETTINGS`]; mips below
+//!   4×4 are padded by repeating their edge texels. 1 byte per texel.
 //!
 //! [`IoError`]: crate::error::IoError
 //! [`CubeMap`]: lumo_core::environment::cube::CubeMap
 
+mod bc6h;
 mod metadata;
 mod packed;
 mod read;
 mod write;
 
+pub use bc6h::BC6H_SETTINGS;
 pub use metadata::{
     chain_metadata, mapping_sentence, mip_roughness_value, roughness_mapping, FILTER_DESCRIPTION,
     IRRADIANCE_DESCRIPTION, KEY_FILTER, KEY_IRRADIANCE, KEY_MIP_ROUGHNESS, KEY_ROUGHNESS_MAPPING,
@@ -88,6 +99,10 @@ pub const VK_FORMAT_R32G32B32A32_SFLOAT: u32 = 109;
 pub const VK_FORMAT_B10G11R11_UFLOAT_PACK32: u32 = 122;
 /// VK_FORMAT_E5B9G9R9_UFLOAT_PACK32.
 pub const VK_FORMAT_E5B9G9R9_UFLOAT_PACK32: u32 = 123;
+/// VK_FORMAT_BC6H_UFLOAT_BLOCK.
+pub const VK_FORMAT_BC6H_UFLOAT_BLOCK: u32 = 143;
+/// VK_FORMAT_BC6H_SFLOAT_BLOCK (read only).
+pub const VK_FORMAT_BC6H_SFLOAT_BLOCK: u32 = 144;
 
 /// Bytes of the fixed header (identifier included) before the level index.
 const HEADER_LEN: usize = 80;
@@ -114,6 +129,12 @@ pub enum Ktx2Format {
     /// apart from the clamp of negatives and NaN to 0).
     #[cfg_attr(feature = "clap", value(name = "rgba32f"))]
     Rgba32Float,
+    /// VK_FORMAT_BC6H_UFLOAT_BLOCK (143): BC6H, 4×4 texels in 16 bytes
+    /// (1 byte per texel), unsigned half floats; lossy (see the module
+    /// docs). Desktop GPUs sample it natively (wgpu's
+    /// `TEXTURE_COMPRESSION_BC`); most phones and WebGL do not.
+    #[cfg_attr(feature = "clap", value(name = "bc6h"))]
+    Bc6hUfloat,
 }
 
 impl Ktx2Format {
@@ -124,21 +145,50 @@ impl Ktx2Format {
             Ktx2Format::B10G11R11Ufloat => VK_FORMAT_B10G11R11_UFLOAT_PACK32,
             Ktx2Format::E5B9G9R9Ufloat => VK_FORMAT_E5B9G9R9_UFLOAT_PACK32,
             Ktx2Format::Rgba32Float => VK_FORMAT_R32G32B32A32_SFLOAT,
+            Ktx2Format::Bc6hUfloat => VK_FORMAT_BC6H_UFLOAT_BLOCK,
         }
     }
 
-    /// Bytes per texel.
-    pub fn texel_bytes(self) -> usize {
+    /// lumo's short name of the format (the `--format` value, and the format
+    /// part of Bevy's file names): rgba16f, b10g11r11, rgb9e5, rgba32f, bc6h.
+    pub fn name(self) -> &'static str {
+        match self {
+            Ktx2Format::Rgba16Float => "rgba16f",
+            Ktx2Format::B10G11R11Ufloat => "b10g11r11",
+            Ktx2Format::E5B9G9R9Ufloat => "rgb9e5",
+            Ktx2Format::Rgba32Float => "rgba32f",
+            Ktx2Format::Bc6hUfloat => "bc6h",
+        }
+    }
+
+    /// Side of the format's texel block: 4 for BC6H, 1 for the others.
+    pub fn block_side(self) -> usize {
+        match self {
+            Ktx2Format::Bc6hUfloat => 4,
+            _ => 1,
+        }
+    }
+
+    /// Bytes per texel block (per texel for the uncompressed formats).
+    pub fn block_bytes(self) -> usize {
         match self {
             Ktx2Format::Rgba16Float => 8,
             Ktx2Format::B10G11R11Ufloat | Ktx2Format::E5B9G9R9Ufloat => 4,
-            Ktx2Format::Rgba32Float => 16,
+            Ktx2Format::Rgba32Float | Ktx2Format::Bc6hUfloat => 16,
         }
     }
 
-    /// The header's `typeSize`: component size, or 4 for the packed formats.
+    /// Bytes of one `n`×`n` face: whole blocks, a mip smaller than a block
+    /// taking one (the KTX2 specification's level size rule).
+    pub fn face_bytes(self, n: usize) -> usize {
+        n.div_ceil(self.block_side()).pow(2) * self.block_bytes()
+    }
+
+    /// The header's `typeSize`: component size, 4 for the packed formats,
+    /// 1 for block-compressed ones.
     pub fn type_size(self) -> u32 {
         match self {
+            Ktx2Format::Bc6hUfloat => 1,
             Ktx2Format::Rgba16Float => 2,
             Ktx2Format::B10G11R11Ufloat | Ktx2Format::E5B9G9R9Ufloat | Ktx2Format::Rgba32Float => 4,
         }
@@ -151,6 +201,7 @@ impl Ktx2Format {
             Ktx2Format::B10G11R11Ufloat => "B10G11R11_UFLOAT_PACK32",
             Ktx2Format::E5B9G9R9Ufloat => "E5B9G9R9_UFLOAT_PACK32",
             Ktx2Format::Rgba32Float => "R32G32B32A32_SFLOAT",
+            Ktx2Format::Bc6hUfloat => "BC6H_UFLOAT_BLOCK",
         }
     }
 }

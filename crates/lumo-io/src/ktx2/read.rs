@@ -9,11 +9,13 @@ use glam::Vec3;
 use half::f16;
 use lumo_core::environment::cube::{CubeLevel, CubeMap};
 
+use super::bc6h;
 use super::packed::{unpack_b10g11r11, unpack_e5b9g9r9};
 use super::{
     align_up, full_chain_levels, mip_size, HEADER_LEN, KTX2_IDENTIFIER, LEVEL_INDEX_ENTRY_LEN, SUPERCOMPRESSION_ZSTD,
-    VK_FORMAT_B10G11R11_UFLOAT_PACK32, VK_FORMAT_E5B9G9R9_UFLOAT_PACK32, VK_FORMAT_R16G16B16A16_SFLOAT,
-    VK_FORMAT_R16G16B16_SFLOAT, VK_FORMAT_R32G32B32A32_SFLOAT, VK_FORMAT_R32G32B32_SFLOAT,
+    VK_FORMAT_B10G11R11_UFLOAT_PACK32, VK_FORMAT_BC6H_SFLOAT_BLOCK, VK_FORMAT_BC6H_UFLOAT_BLOCK,
+    VK_FORMAT_E5B9G9R9_UFLOAT_PACK32, VK_FORMAT_R16G16B16A16_SFLOAT, VK_FORMAT_R16G16B16_SFLOAT,
+    VK_FORMAT_R32G32B32A32_SFLOAT, VK_FORMAT_R32G32B32_SFLOAT,
 };
 use crate::error::{read_file, IoError};
 use crate::limits::{check_decoded, check_dimensions};
@@ -62,17 +64,37 @@ fn supercompression_name(s: u32) -> &'static str {
     }
 }
 
-/// Readable formats: (name, bytes per texel).
-fn read_format(vk: u32) -> Option<(&'static str, usize)> {
+/// Readable formats: (name, texel block side, bytes per block).
+fn read_format(vk: u32) -> Option<(&'static str, usize, usize)> {
     Some(match vk {
-        VK_FORMAT_R16G16B16_SFLOAT => ("R16G16B16_SFLOAT", 6),
-        VK_FORMAT_R16G16B16A16_SFLOAT => ("R16G16B16A16_SFLOAT", 8),
-        VK_FORMAT_R32G32B32_SFLOAT => ("R32G32B32_SFLOAT", 12),
-        VK_FORMAT_R32G32B32A32_SFLOAT => ("R32G32B32A32_SFLOAT", 16),
-        VK_FORMAT_B10G11R11_UFLOAT_PACK32 => ("B10G11R11_UFLOAT_PACK32", 4),
-        VK_FORMAT_E5B9G9R9_UFLOAT_PACK32 => ("E5B9G9R9_UFLOAT_PACK32", 4),
+        VK_FORMAT_R16G16B16_SFLOAT => ("R16G16B16_SFLOAT", 1, 6),
+        VK_FORMAT_R16G16B16A16_SFLOAT => ("R16G16B16A16_SFLOAT", 1, 8),
+        VK_FORMAT_R32G32B32_SFLOAT => ("R32G32B32_SFLOAT", 1, 12),
+        VK_FORMAT_R32G32B32A32_SFLOAT => ("R32G32B32A32_SFLOAT", 1, 16),
+        VK_FORMAT_B10G11R11_UFLOAT_PACK32 => ("B10G11R11_UFLOAT_PACK32", 1, 4),
+        VK_FORMAT_E5B9G9R9_UFLOAT_PACK32 => ("E5B9G9R9_UFLOAT_PACK32", 1, 4),
+        VK_FORMAT_BC6H_UFLOAT_BLOCK => ("BC6H_UFLOAT_BLOCK", 4, 16),
+        VK_FORMAT_BC6H_SFLOAT_BLOCK => ("BC6H_SFLOAT_BLOCK", 4, 16),
         _ => return None,
     })
+}
+
+/// Negative, NaN and ±Inf channels read as 0.
+fn clean(v: Vec3) -> Vec3 {
+    let c = |c: f32| if c.is_finite() && c > 0.0 { c } else { 0.0 };
+    Vec3::new(c(v.x), c(v.y), c(v.z))
+}
+
+/// One `n`×`n` face from its stored bytes (exactly the face's blocks).
+fn decode_face(vk: u32, bytes: &[u8], n: usize, block_bytes: usize) -> Vec<Vec3> {
+    match vk {
+        VK_FORMAT_BC6H_UFLOAT_BLOCK | VK_FORMAT_BC6H_SFLOAT_BLOCK => {
+            let mut face = bc6h::decode_face(bytes, n, vk == VK_FORMAT_BC6H_SFLOAT_BLOCK);
+            face.iter_mut().for_each(|v| *v = clean(*v));
+            face
+        }
+        _ => bytes.chunks_exact(block_bytes).map(|t| decode_texel(vk, t)).collect(),
+    }
 }
 
 fn decode_texel(vk: u32, t: &[u8]) -> Vec3 {
@@ -84,8 +106,7 @@ fn decode_texel(vk: u32, t: &[u8]) -> Vec3 {
         VK_FORMAT_B10G11R11_UFLOAT_PACK32 => unpack_b10g11r11(u32::from_le_bytes(t[..4].try_into().expect("4"))),
         _ => unpack_e5b9g9r9(u32::from_le_bytes(t[..4].try_into().expect("4"))),
     };
-    let clean = |c: f32| if c.is_finite() && c > 0.0 { c } else { 0.0 };
-    Vec3::new(clean(v.x), clean(v.y), clean(v.z))
+    clean(v)
 }
 
 fn decode(b: &[u8]) -> Result<(CubeMap, Vec<(String, String)>), String> {
@@ -127,12 +148,14 @@ fn decode(b: &[u8]) -> Result<(CubeMap, Vec<(String, String)>), String> {
     if layers > 1 {
         return Err(format!("KTX2 cube map arrays are not supported (layerCount {layers})"));
     }
-    let Some((format_name, texel)) = read_format(vk) else {
+    let Some((format_name, block_side, block_bytes)) = read_format(vk) else {
         return Err(format!(
             "unsupported KTX2 vkFormat {vk} (expected R16G16B16A16_SFLOAT, R16G16B16_SFLOAT, R32G32B32A32_SFLOAT, \
-             R32G32B32_SFLOAT, B10G11R11_UFLOAT_PACK32 or E5B9G9R9_UFLOAT_PACK32)"
+             R32G32B32_SFLOAT, B10G11R11_UFLOAT_PACK32, E5B9G9R9_UFLOAT_PACK32 or BC6H_UFLOAT/SFLOAT_BLOCK)"
         ));
     };
+    // Bytes of one n×n face: whole blocks (a mip below a block takes one).
+    let face_bytes = |n: usize| n.div_ceil(block_side).pow(2) * block_bytes;
     if width != height {
         return Err(format!("corrupt KTX2 cube map: faces are {width}x{height}, not square"));
     }
@@ -157,7 +180,7 @@ fn decode(b: &[u8]) -> Result<(CubeMap, Vec<(String, String)>), String> {
     // level and lumo's RGB faces), bounded before any level is read: a
     // small Zstandard frame may declare gigabytes.
     let decoded: u64 = (0..levels)
-        .map(|i| 6 * (mip_size(size, i) as u64).pow(2) * (texel as u64 + 12))
+        .map(|i| 6 * (face_bytes(mip_size(size, i)) as u64 + 12 * (mip_size(size, i) as u64).pow(2)))
         .sum();
     check_decoded("the KTX2 cube map", decoded)?;
 
@@ -195,7 +218,8 @@ fn decode(b: &[u8]) -> Result<(CubeMap, Vec<(String, String)>), String> {
         let e = HEADER_LEN + LEVEL_INDEX_ENTRY_LEN * i;
         let (offset, len, unpacked_len) = (u64_at(b, e), u64_at(b, e + 8), u64_at(b, e + 16));
         let n = mip_size(size, i);
-        let expected = 6 * (n * n) as u64 * texel as u64;
+        let face_len = face_bytes(n);
+        let expected = 6 * face_len as u64;
         let stored_len = if scheme == 0 { len } else { unpacked_len };
         if stored_len != expected {
             return Err(format!(
@@ -219,12 +243,8 @@ fn decode(b: &[u8]) -> Result<(CubeMap, Vec<(String, String)>), String> {
             }
             &inflated[..]
         };
-        let faces: [Vec<Vec3>; 6] = std::array::from_fn(|f| {
-            data[f * n * n * texel..(f + 1) * n * n * texel]
-                .chunks_exact(texel)
-                .map(|t| decode_texel(vk, t))
-                .collect()
-        });
+        let faces: [Vec<Vec3>; 6] =
+            std::array::from_fn(|f| decode_face(vk, &data[f * face_len..(f + 1) * face_len], n, block_bytes));
         cube_levels.push(CubeLevel::new(n, faces));
     }
     Ok((CubeMap { levels: cube_levels }, metadata))

@@ -9,6 +9,7 @@ use std::path::Path;
 use glam::Vec3;
 use lumo_core::environment::cube::CubeMap;
 
+use super::bc6h;
 use super::packed::{f32_to_half_saturating, pack_b10g11r11, pack_e5b9g9r9};
 use super::{
     align_up, full_chain_levels, mip_size, Ktx2Encoding, Ktx2Format, HEADER_LEN, KTX2_IDENTIFIER,
@@ -19,7 +20,8 @@ use crate::error::IoError;
 use crate::limits::check_dimensions;
 
 impl Ktx2Format {
-    /// Append texel `v` (linear RGB; alpha 1 where the format has one).
+    /// Append texel `v` (linear RGB; alpha 1 where the format has one) of
+    /// an uncompressed format.
     fn encode_texel(self, v: Vec3, out: &mut Vec<u8>) {
         match self {
             Ktx2Format::Rgba16Float => {
@@ -36,6 +38,20 @@ impl Ktx2Format {
                     out.extend_from_slice(&c.to_le_bytes());
                 }
             }
+            Ktx2Format::Bc6hUfloat => unreachable!("BC6H is encoded by blocks (encode_face)"),
+        }
+    }
+
+    /// Append an `n`×`n` face (rows top first): texel by texel, or block by
+    /// block for BC6H.
+    fn encode_face(self, face: &[Vec3], n: usize, out: &mut Vec<u8>) {
+        match self {
+            Ktx2Format::Bc6hUfloat => bc6h::encode_face(face, n, out),
+            _ => {
+                for &v in face {
+                    self.encode_texel(v, out);
+                }
+            }
         }
     }
 
@@ -47,7 +63,7 @@ impl Ktx2Format {
         const SIGNED: u8 = 0x40;
         const EXPONENT: u8 = 0x20;
         let (r, g, b, a) = (0u8, 1u8, 2u8, 15u8);
-        let samples: Vec<(u16, u8, u8, u32, u32)> = match self {
+        let samples: Vec<(u16, u16, u8, u32, u32)> = match self {
             Ktx2Format::Rgba16Float | Ktx2Format::Rgba32Float => {
                 let bits = 8 * self.type_size() as u16;
                 [r, g, b, a]
@@ -56,7 +72,7 @@ impl Ktx2Format {
                     .map(|(i, &c)| {
                         (
                             bits * i as u16,
-                            bits as u8,
+                            bits,
                             c | FLOAT | SIGNED,
                             (-1.0f32).to_bits(),
                             1.0f32.to_bits(),
@@ -79,6 +95,15 @@ impl Ktx2Format {
                 }
                 s
             }
+            // One sample over the whole 128-bit block, channel 0 (BC6H's
+            // colour), unsigned float: lower 0, upper 1.0 (dfdutils).
+            Ktx2Format::Bc6hUfloat => vec![(0, 128, FLOAT, 0, 1.0f32.to_bits())],
+        };
+        // colorModel: RGBSDA (1), or KHR_DF_MODEL_BC6H (133); the block's
+        // texel dimensions, stored minus one.
+        let (model, block_dim) = match self {
+            Ktx2Format::Bc6hUfloat => (133u8, 3u8),
+            _ => (1, 0),
         };
         let block_size = 24 + 16 * samples.len();
         let mut out = Vec::with_capacity(block_size);
@@ -86,16 +111,16 @@ impl Ktx2Format {
         out.extend_from_slice(&0u32.to_le_bytes());
         // versionNumber 2 (KDF 1.3), descriptorBlockSize.
         out.extend_from_slice(&(2u32 | (block_size as u32) << 16).to_le_bytes());
-        // colorModel RGBSDA (1), colorPrimaries BT709 (1), transferFunction
-        // LINEAR (1), flags 0 (straight alpha).
-        out.extend_from_slice(&[1, 1, 1, 0]);
-        // texelBlockDimension0..3: 1×1×1×1, stored minus one.
-        out.extend_from_slice(&[0, 0, 0, 0]);
+        // colorModel, colorPrimaries BT709 (1), transferFunction LINEAR (1),
+        // flags 0 (straight alpha).
+        out.extend_from_slice(&[model, 1, 1, 0]);
+        // texelBlockDimension0..3 (width, height; depth and 4th 1).
+        out.extend_from_slice(&[block_dim, block_dim, 0, 0]);
         // bytesPlane0..7.
-        out.extend_from_slice(&[self.texel_bytes() as u8, 0, 0, 0, 0, 0, 0, 0]);
+        out.extend_from_slice(&[self.block_bytes() as u8, 0, 0, 0, 0, 0, 0, 0]);
         for (offset, length, channel, lower, upper) in samples {
             out.extend_from_slice(&offset.to_le_bytes());
-            out.push(length - 1);
+            out.push((length - 1) as u8);
             out.push(channel);
             out.extend_from_slice(&[0, 0, 0, 0]); // samplePosition0..3
             out.extend_from_slice(&lower.to_le_bytes());
@@ -202,23 +227,21 @@ pub fn encode_ktx2_cube(
     let dfd_block = format.dfd_block();
     let levels = cube.levels.len();
     let size = cube.size();
-    let texel = format.texel_bytes();
-    // The specification's levelAlignment: lcm(texel size, 4), or 1 when the
-    // levels are supercompressed.
+    let block = format.block_bytes();
+    // The specification's levelAlignment: lcm(texel block size, 4), or 1
+    // when the levels are supercompressed.
     let level_align = if zstd_level.is_some() {
         1
     } else {
-        texel / gcd(texel, 4) * 4
+        block / gcd(block, 4) * 4
     };
 
     // Every level's bytes, compressed where asked.
     let mut data: Vec<(Vec<u8>, usize)> = Vec::with_capacity(levels);
     for level in &cube.levels {
-        let mut raw = Vec::with_capacity(6 * level.size * level.size * texel);
+        let mut raw = Vec::with_capacity(6 * format.face_bytes(level.size));
         for face in &level.faces {
-            for &v in face {
-                format.encode_texel(v, &mut raw);
-            }
+            format.encode_face(face, level.size, &mut raw);
         }
         let uncompressed = raw.len();
         let stored = match zstd_level {

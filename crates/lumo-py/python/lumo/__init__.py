@@ -29,24 +29,33 @@ from ._lumo import Bake, LumoError, compare, info, load_env, save, sh9
 __all__ = ["Bake", "LumoError", "bake", "compare", "info", "load_env", "render", "save", "sh9"]
 
 
-def bake(env, size=256, samples=None, brdf="frostbite", target="lumo", *, mips=None, lut_size=64,
-         mapping="linear", device="cpu", threads=None, progress=None, extract=True):
+def bake(env, size=None, samples=None, brdf="frostbite", target="lumo", *, mips=None, lut_size=None,
+         mapping=None, device="cpu", threads=None, progress=None, extract=None, format=None, zstd=None,
+         irradiance_size=None):
     """Bake precomputed IBL from ``env`` (an ``(H, W, 3)`` float32 array, a
     path to an .hdr/.exr/.ktx2, or a built-in name: ``"sky"``, ``"white"``,
-    ``"axes"``).
+    ``"axes"``) for ``target``: ``"lumo"`` (lumo's bundle), ``"bevy"``,
+    ``"gltf"`` (glTF-IBL-Sampler's layout), ``"filament"`` (cmgen's) or
+    ``"cesium"`` (docs/targets.md; three.js prefilters the map itself, so
+    ``"three"`` is the command's alone).
 
-    ``size`` is mip 0's face size (a power of two in 4..4096); ``samples``
-    caps the GGX samples per texel; ``brdf`` is the DFG table's model;
-    ``mapping`` is ``"linear"`` (mip m of M at roughness m/(M-1)) or
-    ``"filament"``; ``target`` is ``"lumo"`` (lumo's bundle). ``progress``,
-    if given, is called as ``progress(done, total)`` from the calling thread.
-    ``extract`` takes the map's bright sources (a sun, softboxes) out as cap
-    lights (:attr:`Bake.lights`; the SH and mips >= 1 hold the rest, mip 0
-    the whole map), as ``lumo bake`` does; ``False`` is ``--no-extract``.
-    Returns a :class:`Bake`.
+    Every ``None`` is the target's preset, resolved as ``lumo bake``
+    resolves its flags, so ``lumo.bake(x, target=T, size=S).write(DIR)``
+    writes the files ``lumo bake x --target T --size S -o DIR`` writes.
+    ``size`` is mip 0's face size (a power of two in 4..4096; lumo 256);
+    ``samples`` caps the GGX samples per texel; ``brdf`` is the DFG table's
+    model; ``mapping`` is ``"linear"`` (mip m of M at roughness m/(M-1)) or
+    ``"filament"``; ``format`` the KTX2 texels (``"rgba16f"``,
+    ``"rgba32f"``, ``"b10g11r11"``, ``"rgb9e5"``, ``"bc6h"``), ``zstd`` the
+    Zstandard level (0: none). ``progress``, if given, is called as
+    ``progress(done, total)`` from the calling thread. ``extract`` takes the
+    map's bright sources (a sun, softboxes) out as cap lights
+    (:attr:`Bake.lights`; the SH and mips >= 1 hold the rest, mip 0 the
+    whole map): the default for ``"lumo"``, as ``lumo bake`` does;
+    ``False`` is ``--no-extract``. Returns a :class:`Bake`.
     """
     return _lumo.bake(env, size, samples, brdf, target, mips, lut_size, mapping, device, threads, progress,
-                      extract)
+                      extract, format, zstd, irradiance_size)
 
 
 def render(scene=None, env=None, mode="mc", spp=None, width=None, height=None, seed=0, device="cpu", *,

@@ -34,8 +34,13 @@ class Bake:
     @property
     def stages(self) -> List[Tuple[str, float]]:
         """Seconds per bake stage."""
-    def write(self, path: Union[str, "os.PathLike[str]"], format: str = "rgba16f", faces: bool = False) -> str:
-        """Write the bundle `lumo bake -o PATH` writes; returns the .ktx2 path."""
+    @property
+    def target(self) -> str:
+        """The target the bake is for ("lumo", "bevy", "gltf", "filament", "cesium")."""
+    def write(self, path: Union[str, "os.PathLike[str]"], format: Optional[str] = None, faces: bool = False,
+              name: Optional[str] = None) -> Union[str, List[str]]:
+        """Write what `lumo bake` writes for the bake's target: lumo's bundle (returns the .ktx2
+        path), or an engine target's files in the folder `path` under `name` (returns their paths)."""
 
 def load_env(path: Union[str, "os.PathLike[str]"]) -> Array:
     """An .hdr/.exr (DWA included) or .ktx2 environment, or a built-in, as (H, W, 3)."""
@@ -49,9 +54,11 @@ def sh9(env: EnvLike) -> Array:
 def info(env: EnvLike) -> Dict[str, object]:
     """Size, luminance statistics, replaced texels, brightest direction and the sun."""
 
-def bake(env: EnvLike, size: int = 256, samples: Optional[int] = None, brdf: str = "frostbite", target: str = "lumo",
-         mips: Optional[int] = None, lut_size: int = 64, mapping: str = "linear", device: str = "cpu",
-         threads: Optional[int] = None, progress: Optional[Progress] = None, extract: bool = True) -> Bake: ...
+def bake(env: EnvLike, size: Optional[int] = None, samples: Optional[int] = None, brdf: str = "frostbite",
+         target: str = "lumo", mips: Optional[int] = None, lut_size: Optional[int] = None,
+         mapping: Optional[str] = None, device: str = "cpu", threads: Optional[int] = None,
+         progress: Optional[Progress] = None, extract: Optional[bool] = None, format: Optional[str] = None,
+         zstd: Optional[int] = None, irradiance_size: Optional[int] = None) -> Bake: ...
 
 def render(scene: Optional[str] = None, env: Optional[EnvLike] = None, mode: str = "mc", spp: Optional[int] = None,
            width: Optional[int] = None, height: Optional[int] = None, seed: int = 0, device: str = "cpu",
