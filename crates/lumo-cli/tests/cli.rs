@@ -596,8 +596,8 @@ fn bake_writes_ktx2_sh_and_lut() {
     }
     let o = lumo(&d, &["bake", "white", "-o", "w.png"]);
     assert_fails(&o, &["w.png", ".ktx2"], &d);
-    let o = lumo(&d, &["bake", "white", "-o", "w.ktx2", "--format", "bc6h"]);
-    assert_fails(&o, &["bc6h"], &d);
+    let o = lumo(&d, &["bake", "white", "-o", "w.ktx2", "--format", "bc7"]);
+    assert_fails(&o, &["bc7"], &d);
     let o = lumo(&d, &["bake", "white", "-o", "w.ktx2", "--size", "100"]);
     assert_fails(&o, &["--size 100"], &d);
 }
