@@ -149,22 +149,14 @@ impl Target {
     /// preset's sizes, mapping, LUT, extraction; Frostbite's DFG; the CPU)
     /// and the texel encoding it writes: what the viewer's Bake button bakes.
     pub fn default_request(self, source: lumo_core::scene::EnvSource) -> (crate::bake::Request, Ktx2Encoding) {
-        let p = self.preset();
-        let req = crate::bake::Request {
-            source,
-            size: p.size,
-            mips: (p.mips)(p.size),
-            mapping: p.mapping,
-            max_samples: None,
-            brdf: lumo_core::brdf::BrdfModel::Frostbite,
-            lut_size: p.lut_size,
-            irradiance_size: p.irradiance_size,
-            device: crate::device::Device::Cpu,
-            adapter: crate::device::Adapter::Auto,
-            threads: None,
-            extract: p.extract,
-        };
-        (req, p.encoding)
+        // One resolution of presets: the command's, with nothing overridden.
+        // A preset is a constant that resolves (lumo-cli's tests resolve
+        // every target this way), so this cannot fail on anything a user
+        // gives.
+        let s = settings::Settings::resolve(self, &settings::Overrides::default())
+            .unwrap_or_else(|e| panic!("the preset of --target {} does not resolve: {e}", self.name()));
+        let req = crate::bake::Request { source, ..s.template };
+        (req, s.encoding)
     }
 
     /// Whether the target needs a prefiltered chain (three.js prefilters

@@ -20,38 +20,29 @@ use crate::error::IoError;
 use crate::limits::check_dimensions;
 
 impl Ktx2Format {
-    /// Append texel `v` (linear RGB; alpha 1 where the format has one) of
-    /// an uncompressed format.
-    fn encode_texel(self, v: Vec3, out: &mut Vec<u8>) {
-        match self {
-            Ktx2Format::Rgba16Float => {
+    /// Append an `n`×`n` face (rows top first): block by block for BC6H,
+    /// texel by texel (linear RGB; alpha 1 where the format has one) for
+    /// the others.
+    fn encode_face(self, face: &[Vec3], n: usize, out: &mut Vec<u8>) {
+        let texel: fn(Vec3, &mut Vec<u8>) = match self {
+            Ktx2Format::Bc6hUfloat => return bc6h::encode_face(face, n, out),
+            Ktx2Format::Rgba16Float => |v, out| {
                 for c in [v.x, v.y, v.z, 1.0] {
                     out.extend_from_slice(&f32_to_half_saturating(c).to_bits().to_le_bytes());
                 }
-            }
-            Ktx2Format::B10G11R11Ufloat => out.extend_from_slice(&pack_b10g11r11(v).to_le_bytes()),
-            Ktx2Format::E5B9G9R9Ufloat => out.extend_from_slice(&pack_e5b9g9r9(v).to_le_bytes()),
-            Ktx2Format::Rgba32Float => {
+            },
+            Ktx2Format::B10G11R11Ufloat => |v, out| out.extend_from_slice(&pack_b10g11r11(v).to_le_bytes()),
+            Ktx2Format::E5B9G9R9Ufloat => |v, out| out.extend_from_slice(&pack_e5b9g9r9(v).to_le_bytes()),
+            Ktx2Format::Rgba32Float => |v, out| {
                 for c in [v.x, v.y, v.z, 1.0] {
                     // The other formats' clamp: negatives and NaN → 0.
                     let c = if c > 0.0 { c } else { 0.0 };
                     out.extend_from_slice(&c.to_le_bytes());
                 }
-            }
-            Ktx2Format::Bc6hUfloat => unreachable!("BC6H is encoded by blocks (encode_face)"),
-        }
-    }
-
-    /// Append an `n`×`n` face (rows top first): texel by texel, or block by
-    /// block for BC6H.
-    fn encode_face(self, face: &[Vec3], n: usize, out: &mut Vec<u8>) {
-        match self {
-            Ktx2Format::Bc6hUfloat => bc6h::encode_face(face, n, out),
-            _ => {
-                for &v in face {
-                    self.encode_texel(v, out);
-                }
-            }
+            },
+        };
+        for &v in face {
+            texel(v, out);
         }
     }
 
