@@ -233,7 +233,7 @@ fn gltf_layout_is_what_the_ibl_sampler_writes() {
         assert_eq!(c[2], e[0], "the same albedo in both");
         // E(μ, r) by an independent rule over the hemisphere (lumo-core's
         // own quadrature is checked against a cube rule in sheen.rs).
-        // The PNG saturates at 1: with Neubelt's visibility E exceeds 1 at
+        // The PNG saturates at 1: with Ashikhmin's visibility E exceeds 1 at
         // grazing view and low roughness (sheen.rs).
         let want = lumo_core::bake::sheen::albedo((x as f32 + 0.5) / 128.0, (y as f32 + 0.5) / 128.0, 64).min(1.0);
         assert!(

@@ -5,13 +5,15 @@
 //!
 //! ```text
 //!   D(h) = (2 + 1/α) sin^(1/α) θh / 2π,   α = r²  (r = sheenRoughness)
-//!   V(l, v) = 1 / (4 (n·l + n·v − n·l n·v))   (Neubelt & Pettineo 2013)
+//!   V(l, v) = min(1, 1 / (4 (n·l + n·v − n·l n·v)))   (Ashikhmin & Premože
+//!             2007, as Neubelt & Pettineo 2013 use it)
 //!   f_sheen = D V                              (no Fresnel)
 //! ```
 //!
 //! α = r² is the ratified extension's ("sheenRoughness … α = r²"); an
 //! earlier draft used r itself. V is the visibility glTF-IBL-Sampler's
-//! Charlie LUT integrates (cheaper than Estevez–Kulla's fitted Λ).
+//! Charlie LUT integrates, clamped to 1 as its `V_Ashikhmin` is (cheaper
+//! than Estevez–Kulla's fitted Λ).
 //!
 //! **Prefilter** (n = v = r, as for GGX): the radiance weighted by the
 //! lobe's half-vector density and the cosine,
@@ -24,9 +26,16 @@
 //! **Albedo**: E(μ, r) = ∫ D V (n·l) dl over the hemisphere, by a midpoint
 //! rule in (cos θl, φl); what a shader multiplies the prefiltered sheen by,
 //! and the `sheen_albedo_scaling` = 1 − max(sheenColor)·E of the extension.
-//! Neubelt's V is not energy conserving at grazing view: E exceeds 1 for
-//! μ ≲ 0.1 at low roughness (2.1 at μ = 0.04, r = 0.07); the 8-bit LUTs
-//! saturate it at 1, as the sampler's PNG does.
+//! This V is not energy conserving at grazing view: on a 128² grid of
+//! (μ, r) E exceeds 1 in 283 cells, all with μ < 0.075 and r < 0.32
+//! (1.20 at μ = 0.04, r = 0.07; 1.78 at the corner μ = r = 0.008). The
+//! 8-bit LUTs saturate it at 1, as the sampler's PNG does, and both hold
+//! the same E, so a viewer's sheen E·L plus the base scaled by
+//! 1 − max(sheenColor)·E never reflects more than it receives. Estevez &
+//! Kulla's own visibility 1/((1 + Λ(v) + Λ(l)) 4 n·l n·v), which the
+//! extension names first, was measured too (2026-12-25) and does not cure
+//! it: its fitted Λ gives E > 1 in 171 cells (μ < 0.051, r < 0.26) and
+//! 2.64 at the corner, so lumo keeps the sampler's V.
 
 use crate::environment::cube::{texel_nodes, CubeLevel};
 use glam::{DVec3, Vec3};
@@ -53,9 +62,11 @@ pub fn d_charlie(r: f32, n_dot_h: f64) -> f64 {
     (2.0 + 1.0 / a) * sin2.powf(0.5 / a) / (2.0 * PI)
 }
 
-/// The Neubelt–Pettineo visibility 1/(4(n·l + n·v − n·l n·v)).
-pub fn v_neubelt(n_dot_l: f64, n_dot_v: f64) -> f64 {
-    1.0 / (4.0 * (n_dot_l + n_dot_v - n_dot_l * n_dot_v)).max(1e-12)
+/// Ashikhmin & Premože's visibility 1/(4(n·l + n·v − n·l n·v)), clamped
+/// to 1 as glTF-IBL-Sampler's `V_Ashikhmin` is (the clamp bites where n·l
+/// and n·v are both grazing).
+pub fn v_ashikhmin(n_dot_l: f64, n_dot_v: f64) -> f64 {
+    (1.0 / (4.0 * (n_dot_l + n_dot_v - n_dot_l * n_dot_v)).max(1e-12)).min(1.0)
 }
 
 /// Directional albedo E(μ, r) of f = D V: `steps` × 2`steps` midpoint
@@ -72,7 +83,7 @@ pub fn albedo(mu: f32, r: f32, steps: usize) -> f32 {
             let phi = (j as f64 + 0.5) / np as f64 * 2.0 * PI;
             let l = DVec3::new(st * phi.cos(), st * phi.sin(), ct);
             let h = (l + v).normalize();
-            sum += d_charlie(r, h.z) * v_neubelt(ct, mu) * ct;
+            sum += d_charlie(r, h.z) * v_ashikhmin(ct, mu) * ct;
         }
     }
     (sum * (1.0 / nt as f64) * (2.0 * PI / np as f64)) as f32
@@ -180,12 +191,31 @@ mod tests {
                 .filter(|t| t.dir.z > 0.0)
                 .map(|t| {
                     let l = t.dir.as_dvec3();
-                    d_charlie(r, (l + v).normalize().z) * v_neubelt(l.z, mu as f64) * l.z * t.solid_angle as f64
+                    d_charlie(r, (l + v).normalize().z) * v_ashikhmin(l.z, mu as f64) * l.z * t.solid_angle as f64
                 })
                 .sum();
             let e = albedo(mu, r, 256) as f64;
             assert!((e - cube).abs() < 2e-3 * e.max(0.1), "μ {mu} r {r}: {e} vs {cube}");
             assert!((0.0..=1.0).contains(&e), "{e}");
         }
+    }
+
+    /// Where the lobe may reflect more than it receives (module docs): E
+    /// stays within [0, 1] everywhere outside μ < 0.075 ∧ r < 0.32, and
+    /// exceeds 1 inside it (1.2 at μ = 0.04, r = 0.07), so the docs' region
+    /// is the one the LUTs saturate.
+    #[test]
+    fn albedo_exceeds_one_only_at_grazing_low_roughness() {
+        for i in 0..32 {
+            for j in 0..32 {
+                let (mu, r) = ((i as f32 + 0.5) / 32.0, (j as f32 + 0.5) / 32.0);
+                if mu >= 0.075 || r >= 0.32 {
+                    let e = albedo(mu, r, 32);
+                    assert!((0.0..=1.0).contains(&e), "μ {mu} r {r}: {e}");
+                }
+            }
+        }
+        let e = albedo(0.04, 0.07, 256);
+        assert!((e - 1.202).abs() < 0.005, "{e}");
     }
 }
