@@ -9,31 +9,11 @@
 
 mod common;
 
-use common::{lumo, ok, scratch, stderr};
+use common::{lumo, ok, scratch, stderr, write_input};
 use lumo_core::bake::sh::Sh9;
 use lumo_core::environment::cube::{texel_dir, CubeMap};
 use lumo_core::glam::Vec3;
-use lumo_core::image::Image;
 use std::path::Path;
-
-/// A 128×64 equirect: a smooth sky with distinct colours per direction
-/// (so a wrong reflection or turn shows), values exact in RGBE (k/16).
-fn write_input(dir: &Path) {
-    let (w, h) = (128, 64);
-    let mut px = Vec::with_capacity(w * h);
-    for y in 0..h {
-        for x in 0..w {
-            let (u, v) = ((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32);
-            let q = |c: f32| (c * 16.0).round() / 16.0;
-            px.push(Vec3::new(
-                q(0.5 + 1.5 * u),
-                q(2.0 - 1.5 * v),
-                q(0.25 + (std::f32::consts::TAU * u).sin().abs()),
-            ));
-        }
-    }
-    lumo_io::hdr::write_hdr(&dir.join("env.hdr"), &Image::from_pixels(w, h, px).unwrap()).unwrap();
-}
 
 /// The E5B9G9R9 texel decoded by the formula of the Vulkan/KTX
 /// specification (EXT_texture_shared_exponent): c = m · 2^(e − 15 − 9).

@@ -32,3 +32,25 @@ pub fn stderr(o: &Output) -> String {
 pub fn ok(o: &Output) {
     assert!(o.status.success(), "lumo failed: {}", stderr(o));
 }
+
+/// `dir/env.hdr`, a 128×64 equirect: a smooth sky with distinct colours per
+/// direction (so a wrong reflection or turn shows), values exact in RGBE
+/// (k/16).
+pub fn write_input(dir: &Path) {
+    use lumo_core::glam::Vec3;
+    let (w, h) = (128, 64);
+    let mut px = Vec::with_capacity(w * h);
+    for y in 0..h {
+        for x in 0..w {
+            let (u, v) = ((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32);
+            let q = |c: f32| (c * 16.0).round() / 16.0;
+            px.push(Vec3::new(
+                q(0.5 + 1.5 * u),
+                q(2.0 - 1.5 * v),
+                q(0.25 + (std::f32::consts::TAU * u).sin().abs()),
+            ));
+        }
+    }
+    let image = lumo_core::image::Image::from_pixels(w, h, px).unwrap();
+    lumo_io::hdr::write_hdr(&dir.join("env.hdr"), &image).unwrap();
+}
