@@ -1,17 +1,22 @@
 //! `lumo bake --target T` loaded by T's own loader, run as that consumer
-//! runs it (Node.js, `tests/consumers/load.mjs`): three.js' HDRLoader on
-//! `--target three`, CesiumJS' KTX2 worker on `--target cesium`. What each
-//! loader produced is compared with an independent reader of the same file
-//! (the `image` crate's Radiance decoder, the `ktx2` crate's levels).
+//! runs it: three.js' HDRLoader on `--target three` and CesiumJS' KTX2
+//! worker on `--target cesium` (Node.js, `tests/consumers/load.mjs`);
+//! Filament's KtxBundle, `ktx::createTexture` and IndirectLight on
+//! `--target filament` (C++ against Debian's libfilament-dev, no-op
+//! backend, `tests/consumers/filament_ktx.cpp`). What each loader produced
+//! is compared with an independent reader of the same file (the `image`
+//! crate's Radiance decoder, the `ktx2` crate's levels, a KTX 1.1 parser
+//! from the specification).
 //!
 //! Needs Node.js and `npm ci --prefix crates/lumo-cli/tests/consumers`
-//! (three 0.188.0 and @cesium/engine 26.6.0, pinned by its lock file);
-//! `.ci/run` does both. Without them each test prints why and passes —
-//! except under `CI`, where that is a failure.
+//! (three 0.188.0 and @cesium/engine 26.6.0, pinned by its lock file), and
+//! a C++ compiler with `libfilament-dev`; `.ci/run` installs them. Without
+//! them a test prints why and passes — except under `CI`, where that is a
+//! failure.
 
 mod common;
 
-use common::{lumo, ok, scratch, write_input};
+use common::{ktx1, lumo, ok, scratch, write_input};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -31,12 +36,55 @@ fn loaders() -> Option<PathBuf> {
         }
         _ => "no `node` on PATH (Node.js ≥ 18)".to_string(),
     };
+    skip(&why);
+    None
+}
+
+/// Say why a loader cannot run: a failure under CI, a line otherwise.
+fn skip(why: &str) {
     assert!(
         std::env::var_os("CI").is_none(),
         "consumer loaders cannot run in CI: {why}"
     );
     eprintln!("consumer loaders skipped: {why}");
-    None
+}
+
+const FILAMENT_INCLUDE: &str = "/usr/include/filament-1.9";
+
+/// `tests/consumers/filament_ktx.cpp` built against Debian's
+/// libfilament-dev (1.9.25) into the test's temp dir, or None (after
+/// saying why).
+fn filament_loader() -> Option<PathBuf> {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/consumers/filament_ktx.cpp");
+    if !Path::new(FILAMENT_INCLUDE).join("image/KtxBundle.h").is_file() {
+        skip("no Filament headers: install Debian's libfilament-dev");
+        return None;
+    }
+    let exe = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("filament_ktx");
+    let built = Command::new("c++")
+        .args(["-std=c++17", "-O1", "-I", FILAMENT_INCLUDE])
+        .arg(&src)
+        .arg("-o")
+        .arg(&exe)
+        .args([
+            "-lfilament",
+            "-lfilament_image",
+            "-lfilament_utils",
+            "-lfilament_backend",
+        ])
+        .output();
+    match built {
+        Ok(o) if o.status.success() => Some(exe),
+        Ok(o) => panic!(
+            "{} does not build: {}",
+            src.display(),
+            String::from_utf8_lossy(&o.stderr)
+        ),
+        Err(e) => {
+            skip(&format!("no C++ compiler (c++): {e}"));
+            None
+        }
+    }
 }
 
 /// Run `load.mjs KIND FILE OUT`: its JSON summary (the texels are in OUT).
@@ -53,15 +101,20 @@ fn load(js: &Path, kind: &str, file: &Path, out: &Path) -> serde_json::Value {
     serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("{kind}: {e}: {}", String::from_utf8_lossy(&o.stdout)))
 }
 
+/// A scratch folder holding `env.hdr` baked with `--target T ARGS -o out`.
+fn baked(target: &str, args: &[&str]) -> PathBuf {
+    let dir = scratch(target);
+    write_input(&dir);
+    let mut a = vec!["bake", "env.hdr", "--target", target, "-q", "-o", "out"];
+    a.extend_from_slice(args);
+    ok(&lumo(&dir, &a));
+    dir
+}
+
 #[test]
 fn threes_hdr_loader_reads_the_three_target() {
     let Some(js) = loaders() else { return };
-    let dir = scratch("three");
-    write_input(&dir);
-    ok(&lumo(
-        &dir,
-        &["bake", "env.hdr", "--target", "three", "-q", "-o", "out"],
-    ));
+    let dir = baked("three", &[]);
     let file = dir.join("out/env.hdr");
     let meta = load(&js, "three-hdr", &file, &dir.join("three"));
     let spec = image::open(&file).unwrap().to_rgb32f();
@@ -98,22 +151,7 @@ fn threes_hdr_loader_reads_the_three_target() {
 #[test]
 fn cesiums_ktx2_worker_reads_the_cesium_target() {
     let Some(js) = loaders() else { return };
-    let dir = scratch("cesium");
-    write_input(&dir);
-    let args = [
-        "bake",
-        "env.hdr",
-        "--target",
-        "cesium",
-        "--size",
-        "32",
-        "--samples",
-        "64",
-        "-q",
-        "-o",
-        "out",
-    ];
-    ok(&lumo(&dir, &args));
+    let dir = baked("cesium", &["--size", "32", "--samples", "64"]);
     let file = dir.join("out/env.ktx2");
     let meta = load(&js, "cesium-ktx2", &file, &dir.join("cesium"));
     let bytes = std::fs::read(&file).unwrap();
@@ -158,5 +196,84 @@ fn cesiums_ktx2_worker_reads_the_cesium_target() {
                 "level {i} face {name} differs"
             );
         }
+    }
+}
+
+#[test]
+fn filaments_ktx_loader_reads_the_filament_target() {
+    let Some(exe) = filament_loader() else { return };
+    let dir = baked("filament", &["--size", "64", "--samples", "64"]);
+    let (ibl, sky) = (dir.join("out/env/env_ibl.ktx"), dir.join("out/env/env_skybox.ktx"));
+    std::fs::create_dir_all(dir.join("filament")).unwrap();
+    let o = Command::new(&exe)
+        .arg(&ibl)
+        .arg(&sky)
+        .arg(dir.join("filament"))
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "Filament refused: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let meta: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("filament/filament.json")).unwrap()).unwrap();
+    // Filament's own mapping of the KTX header (KtxUtility.h) and its
+    // IndirectLight built from the cube and the `sh` key.
+    assert_eq!(meta["indirect_light"], true);
+    for (name, file, levels) in [("ibl", &ibl, 3u64), ("skybox", &sky, 1)] {
+        let m = &meta[name];
+        assert_eq!(m["format"], "R11F_G11F_B10F", "{name}");
+        assert_eq!(
+            (m["data_format"].as_str(), m["type"].as_str()),
+            (Some("RGB"), Some("UINT_10F_11F_11F_REV"))
+        );
+        assert_eq!(
+            (m["cubemap"].as_bool(), m["compressed"].as_bool()),
+            (Some(true), Some(false))
+        );
+        // 64² down to cmgen's 16² floor for the IBL; one level of sky.
+        assert_eq!(
+            (m["side"].as_u64(), m["levels"].as_u64()),
+            (Some(64), Some(levels)),
+            "{name}"
+        );
+        let (_, _, faces) = ktx1(file);
+        assert_eq!(faces.len() as u64, levels);
+        for (l, level) in faces.iter().enumerate() {
+            let face_bytes = level.len() / 6;
+            for f in 0..6 {
+                let got = std::fs::read(dir.join(format!("filament/{name}_L{l}_F{f}.bin"))).unwrap();
+                assert!(
+                    got == level[f * face_bytes..(f + 1) * face_bytes],
+                    "{name} level {l} face {f} differs"
+                );
+            }
+        }
+    }
+    // The SH Filament parsed from the key are sh.txt's nine lines.
+    let text = std::fs::read_to_string(dir.join("out/env/sh.txt")).unwrap();
+    let want: Vec<f64> = text
+        .lines()
+        .flat_map(|l| {
+            let inner = &l[l.find('(').unwrap() + 1..l.find(')').unwrap()];
+            inner
+                .split(',')
+                .map(|v| v.trim().parse::<f64>().unwrap())
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    let got: Vec<f64> = meta["sh"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|c| c.as_array().unwrap().iter().map(|v| v.as_f64().unwrap()))
+        .collect();
+    assert_eq!(got.len(), 27);
+    for (i, (g, w)) in got.iter().zip(&want).enumerate() {
+        assert!(
+            (g - w).abs() <= 1e-6 * w.abs().max(1e-3),
+            "SH {i}: Filament {g}, sh.txt {w}"
+        );
     }
 }

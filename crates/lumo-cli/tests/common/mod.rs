@@ -54,3 +54,36 @@ pub fn write_input(dir: &Path) {
     let image = lumo_core::image::Image::from_pixels(w, h, px).unwrap();
     lumo_io::hdr::write_hdr(&dir.join("env.hdr"), &image).unwrap();
 }
+
+/// A KTX 1.1 file read by the specification: (header words, key/value
+/// pairs, per level the six faces' bytes).
+#[allow(clippy::type_complexity)]
+pub fn ktx1(path: &Path) -> ([u32; 13], Vec<(String, Vec<u8>)>, Vec<Vec<u8>>) {
+    let b = std::fs::read(path).unwrap();
+    assert_eq!(
+        &b[..12],
+        &[0xAB, 0x4B, 0x54, 0x58, 0x20, 0x31, 0x31, 0xBB, 0x0D, 0x0A, 0x1A, 0x0A]
+    );
+    let word = |at: usize| u32::from_le_bytes(b[at..at + 4].try_into().unwrap());
+    let h: [u32; 13] = std::array::from_fn(|i| word(12 + 4 * i));
+    assert_eq!(h[0], 0x0403_0201);
+    let mut p = 64;
+    let end = 64 + h[12] as usize;
+    let mut kv = Vec::new();
+    while p < end {
+        let len = word(p) as usize;
+        let e = &b[p + 4..p + 4 + len];
+        let nul = e.iter().position(|&c| c == 0).unwrap();
+        kv.push((String::from_utf8(e[..nul].to_vec()).unwrap(), e[nul + 1..].to_vec()));
+        p += 4 + len.div_ceil(4) * 4;
+    }
+    let mut levels = Vec::new();
+    for _ in 0..h[11] {
+        let image_size = word(p) as usize;
+        p += 4;
+        levels.push(b[p..p + 6 * image_size].to_vec());
+        p += 6 * image_size;
+    }
+    assert_eq!(p, b.len(), "trailing bytes");
+    (h, kv, levels)
+}
