@@ -1,6 +1,8 @@
 //! `lumo bake --target T` loaded by T's own loader, run as that consumer
-//! runs it: three.js' HDRLoader on `--target three` and CesiumJS' KTX2
-//! worker on `--target cesium` (Node.js, `tests/consumers/load.mjs`);
+//! runs it: Bevy's KTX2 loader on `--target bevy` (bevy_image 0.20.1,
+//! `tests/consumers/bevy`); three.js' HDRLoader on `--target three` and
+//! CesiumJS' KTX2 worker on `--target cesium` (Node.js,
+//! `tests/consumers/load.mjs`);
 //! Filament's KtxBundle, `ktx::createTexture` and IndirectLight on
 //! `--target filament` (C++ against Debian's libfilament-dev, no-op
 //! backend, `tests/consumers/filament_ktx.cpp`). What each loader produced
@@ -8,7 +10,9 @@
 //! crate's Radiance decoder, the `ktx2` crate's levels, a KTX 1.1 parser
 //! from the specification).
 //!
-//! Needs Node.js and `npm ci --prefix crates/lumo-cli/tests/consumers`
+//! Needs `cargo build --manifest-path
+//! crates/lumo-cli/tests/consumers/bevy/Cargo.toml`, Node.js and `npm ci
+//! --prefix crates/lumo-cli/tests/consumers`
 //! (three 0.188.0 and @cesium/engine 26.6.0, pinned by its lock file), and
 //! a C++ compiler with `libfilament-dev`; `.ci/run` installs them. Without
 //! them a test prints why and passes — except under `CI`, where that is a
@@ -47,6 +51,22 @@ fn skip(why: &str) {
         "consumer loaders cannot run in CI: {why}"
     );
     eprintln!("consumer loaders skipped: {why}");
+}
+
+/// Bevy's loader as `tests/consumers/bevy` builds it, or None (after
+/// saying why).
+fn bevy_loader() -> Option<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/consumers/bevy");
+    let exe = dir.join("target/debug/bevy-ktx2-loader");
+    if exe.is_file() {
+        return Some(exe);
+    }
+    skip(&format!(
+        "no {}: run `cargo build --manifest-path {}`",
+        exe.display(),
+        dir.join("Cargo.toml").display()
+    ));
+    None
 }
 
 const FILAMENT_INCLUDE: &str = "/usr/include/filament-1.9";
@@ -275,5 +295,61 @@ fn filaments_ktx_loader_reads_the_filament_target() {
             (g - w).abs() <= 1e-6 * w.abs().max(1e-3),
             "SH {i}: Filament {g}, sh.txt {w}"
         );
+    }
+}
+
+#[test]
+fn bevys_ktx2_loader_reads_the_bevy_pair() {
+    let Some(exe) = bevy_loader() else { return };
+    for (format, bevy_format, args) in [
+        ("rgb9e5", "Rgb9e5Ufloat", &["--size", "32", "--samples", "64"][..]),
+        (
+            "bc6h",
+            "Bc6hRgbUfloat",
+            &["--size", "32", "--samples", "64", "--format", "bc6h"][..],
+        ),
+    ] {
+        let dir = baked("bevy", args);
+        for (cube, side) in [("diffuse", 32u64), ("specular", 32)] {
+            let file = dir.join(format!("out/env_{cube}_{format}_zstd.ktx2"));
+            let out = dir.join(format!("bevy-{cube}"));
+            let o = Command::new(&exe).arg(&file).arg(&out).output().unwrap();
+            assert!(
+                o.status.success(),
+                "Bevy refused {}: {}",
+                file.display(),
+                String::from_utf8_lossy(&o.stderr)
+            );
+            let m: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("bevy.json")).unwrap()).unwrap();
+            // The independent reading: the ktx2 crate's levels, inflated by
+            // libzstd (Bevy inflates with ruzstd).
+            let bytes = std::fs::read(&file).unwrap();
+            let reader = ktx2::Reader::new(&bytes[..]).unwrap();
+            let mut want = Vec::new();
+            for l in reader.levels() {
+                want.extend(zstd::bulk::decompress(l.data, l.uncompressed_byte_length as usize).unwrap());
+            }
+            let what = format!("{format} {cube}");
+            assert_eq!(m["format"], bevy_format, "{what}");
+            assert_eq!(
+                (m["width"].as_u64(), m["height"].as_u64(), m["layers"].as_u64()),
+                (Some(side), Some(side), Some(6)),
+                "{what}"
+            );
+            assert_eq!(m["mips"].as_u64(), Some(reader.header().level_count as u64), "{what}");
+            // A cube view, data in wgpu's mip-major order, as uploaded.
+            assert_eq!(
+                (m["view"].as_str(), m["order"].as_str()),
+                (Some("Cube"), Some("MipMajor")),
+                "{what}"
+            );
+            let got = std::fs::read(out.join("bevy.bin")).unwrap();
+            assert!(
+                got == want,
+                "{what}: Bevy's data ({} bytes) differs from the file's levels ({} bytes)",
+                got.len(),
+                want.len()
+            );
+        }
     }
 }
