@@ -170,7 +170,16 @@ fn bevy_pair_in_bc6h() {
 fn gltf_layout_is_what_the_ibl_sampler_writes() {
     let dir = scratch("gltf");
     write_input(&dir);
-    bake(&dir, &["--target", "gltf", "-o", "out"]);
+    let log = bake(&dir, &["--target", "gltf", "-o", "out", "--timings"]);
+    // --timings lists the target's own stage after the bake's (for gltf
+    // the sheen set, most of its time).
+    let stages: Vec<&str> = log
+        .lines()
+        .filter_map(|l| l.strip_prefix("lumo: "))
+        .map(|l| l.trim_start())
+        .collect();
+    let at = |name: &str| stages.iter().position(|l| l.starts_with(&format!("{name}:")));
+    assert!(at("gltf files").is_some() && at("gltf files") < at("write"), "{log}");
     let (h, levels) = ktx2_levels(&dir.join("out/env/ggx/specular.ktx2"));
     assert_eq!(h.format.map(|f| f.value()), Some(97));
     assert!(h.supercompression_scheme.is_none());

@@ -309,17 +309,22 @@ pub fn encode(
     let t0 = web_time::Instant::now();
     if target.bakes_chain() {
         let baked = crate::bake::run(req, notes, progress)?;
+        // The target's own work after the bake (its cubes' texel formats;
+        // for gltf the sheen cube and LUTs, most of that target's time).
+        let t_encode = web_time::Instant::now();
         let files = if target == Target::Lumo {
             let paths = crate::bundle::BundlePaths::of(&dir.join(format!("{name}.ktx2")));
             crate::bundle::IblBundle::of(&baked, encoding, false).encode(&paths)?
         } else {
             target.encode_baked(&baked, dir, name, encoding)?
         };
+        let mut stages = baked.stages;
+        stages.push((format!("{} files", target.name()), t_encode.elapsed().as_secs_f64()));
         return Ok(Encoded {
             files,
             lights: baked.lights.len(),
             lights_energy_fraction: baked.lights_energy_fraction,
-            stages: baked.stages,
+            stages,
         });
     }
     let (img, bad) = crate::environment::load_image(&req.source)?;
