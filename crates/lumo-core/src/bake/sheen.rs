@@ -57,9 +57,13 @@ fn alpha(r: f32) -> f64 {
 
 /// D_Charlie at `n·h` for sheen roughness `r` (α = r², clamped).
 pub fn d_charlie(r: f32, n_dot_h: f64) -> f64 {
+    d_charlie_sin2(r, 1.0 - n_dot_h * n_dot_h)
+}
+
+/// D_Charlie from sin² θh (what the quadratures have without a square root).
+fn d_charlie_sin2(r: f32, sin2: f64) -> f64 {
     let a = alpha(r);
-    let sin2 = (1.0 - n_dot_h * n_dot_h).max(0.0);
-    (2.0 + 1.0 / a) * sin2.powf(0.5 / a) / (2.0 * PI)
+    (2.0 + 1.0 / a) * sin2.max(0.0).powf(0.5 / a) / (2.0 * PI)
 }
 
 /// Ashikhmin & Premože's visibility 1/(4(n·l + n·v − n·l n·v)), clamped
@@ -70,20 +74,24 @@ pub fn v_ashikhmin(n_dot_l: f64, n_dot_v: f64) -> f64 {
 }
 
 /// Directional albedo E(μ, r) of f = D V: `steps` × 2`steps` midpoint
-/// nodes in (cos θl, φl).
+/// nodes in (cos θl, φl). The integrand is even in φl (v lies in the xz
+/// plane), so the nodes of φ ∈ (π, 2π) are those of (0, π) mirrored: half
+/// of them are evaluated, each counted twice — the same sum.
 pub fn albedo(mu: f32, r: f32, steps: usize) -> f32 {
     let mu = (mu as f64).clamp(1e-4, 1.0);
-    let v = DVec3::new((1.0 - mu * mu).sqrt(), 0.0, mu);
+    let sv = (1.0 - mu * mu).sqrt();
     let (nt, np) = (steps.max(1), 2 * steps.max(1));
     let mut sum = 0.0;
     for i in 0..nt {
         let ct = (i as f64 + 0.5) / nt as f64;
         let st = (1.0 - ct * ct).sqrt();
-        for j in 0..np {
+        let vis = v_ashikhmin(ct, mu);
+        for j in 0..np / 2 {
             let phi = (j as f64 + 0.5) / np as f64 * 2.0 * PI;
-            let l = DVec3::new(st * phi.cos(), st * phi.sin(), ct);
-            let h = (l + v).normalize();
-            sum += d_charlie(r, h.z) * v_ashikhmin(ct, mu) * ct;
+            // h = (l + v)/|l + v|, |l + v|² = 2 + 2 l·v: cos² θh.
+            let l_dot_v = st * sv * phi.cos() + ct * mu;
+            let cos2_h = (ct + mu) * (ct + mu) / (2.0 + 2.0 * l_dot_v).max(1e-300);
+            sum += 2.0 * d_charlie_sin2(r, 1.0 - cos2_h) * vis * ct;
         }
     }
     (sum * (1.0 / nt as f64) * (2.0 * PI / np as f64)) as f32
@@ -119,8 +127,8 @@ impl SheenQuadrature {
             if c <= 0.0 {
                 continue;
             }
-            let h = (*d + n).normalize();
-            let w = d_charlie(r, h.dot(n)) * c;
+            // h = (d + n)/|d + n|: cos² θh = (1 + c)/2, sin² θh = (1 − c)/2.
+            let w = d_charlie_sin2(r, 0.5 * (1.0 - c)) * c;
             acc += *p * w;
             weight += omega * w;
         }
