@@ -92,7 +92,8 @@ pub struct BakeArgs {
     pub manifest: Option<PathBuf>,
     #[command(flatten)]
     pub device: DeviceArgs,
-    /// Print the wall time of every stage (read, resample, SH, each mip, LUT, write).
+    /// Print the wall time of every stage (read, resample, SH, each mip, LUT,
+    /// with --target the target's own files, write).
     #[arg(long)]
     pub timings: bool,
     #[arg(long)]

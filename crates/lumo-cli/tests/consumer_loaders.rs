@@ -289,7 +289,7 @@ fn filaments_ktx_loader_reads_the_filament_target() {
         .iter()
         .flat_map(|c| c.as_array().unwrap().iter().map(|v| v.as_f64().unwrap()))
         .collect();
-    assert_eq!(got.len(), 27);
+    assert_eq!((got.len(), want.len()), (27, 27));
     for (i, (g, w)) in got.iter().zip(&want).enumerate() {
         assert!(
             (g - w).abs() <= 1e-6 * w.abs().max(1e-3),

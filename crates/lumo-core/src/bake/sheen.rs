@@ -28,14 +28,14 @@
 //! and the `sheen_albedo_scaling` = 1 − max(sheenColor)·E of the extension.
 //! This V is not energy conserving at grazing view: on a 128² grid of
 //! (μ, r) E exceeds 1 in 283 cells, all with μ < 0.075 and r < 0.32
-//! (1.20 at μ = 0.04, r = 0.07; 1.78 at the corner μ = r = 0.008). The
+//! (1.20 at μ = 0.04, r = 0.07; 1.78 at μ = 0.008 with r ≤ 0.07, the clamp). The
 //! 8-bit LUTs saturate it at 1, as the sampler's PNG does, and both hold
 //! the same E, so a viewer's sheen E·L plus the base scaled by
 //! 1 − max(sheenColor)·E never reflects more than it receives. Estevez &
 //! Kulla's own visibility 1/((1 + Λ(v) + Λ(l)) 4 n·l n·v), which the
 //! extension names first, was measured too (2026-12-25) and does not cure
 //! it: its fitted Λ gives E > 1 in 171 cells (μ < 0.051, r < 0.26) and
-//! 2.64 at the corner, so lumo keeps the sampler's V.
+//! 2.64 at μ = 0.008, r ≤ 0.07, so lumo keeps the sampler's V.
 
 use crate::environment::cube::{texel_nodes, CubeLevel};
 use glam::{DVec3, Vec3};
@@ -209,9 +209,9 @@ mod tests {
     }
 
     /// Where the lobe may reflect more than it receives (module docs): E
-    /// stays within [0, 1] everywhere outside μ < 0.075 ∧ r < 0.32, and
-    /// exceeds 1 inside it (1.2 at μ = 0.04, r = 0.07), so the docs' region
-    /// is the one the LUTs saturate.
+    /// stays within [0, 1] everywhere outside μ < 0.075 ∧ r < 0.32, so it
+    /// may exceed 1 only inside that region (it does at μ = 0.04, r = 0.07:
+    /// 1.2), the one the LUTs saturate.
     #[test]
     fn albedo_exceeds_one_only_at_grazing_low_roughness() {
         for i in 0..32 {
