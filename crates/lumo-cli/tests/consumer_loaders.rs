@@ -20,7 +20,7 @@
 
 mod common;
 
-use common::{ktx1, lumo, ok, scratch, write_input};
+use common::{ktx1, ktx2_levels, lumo, ok, scratch, write_input};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -174,14 +174,8 @@ fn cesiums_ktx2_worker_reads_the_cesium_target() {
     let dir = baked("cesium", &["--size", "32", "--samples", "64"]);
     let file = dir.join("out/env.ktx2");
     let meta = load(&js, "cesium-ktx2", &file, &dir.join("cesium"));
-    let bytes = std::fs::read(&file).unwrap();
-    let reader = ktx2::Reader::new(&bytes[..]).unwrap();
-    assert_eq!(
-        reader.header().supercompression_scheme,
-        None,
-        "Cesium reads no supercompression"
-    );
-    let levels: Vec<&[u8]> = reader.levels().map(|l| l.data).collect();
+    let (header, levels) = ktx2_levels(&file);
+    assert_eq!(header.supercompression_scheme, None, "Cesium reads no supercompression");
     let meta = meta.as_array().expect("one entry per level");
     assert_eq!(meta.len(), levels.len());
     // Cesium's names of the KTX2 faces, in file order: the GL cube targets
@@ -323,12 +317,8 @@ fn bevys_ktx2_loader_reads_the_bevy_pair() {
             let m: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("bevy.json")).unwrap()).unwrap();
             // The independent reading: the ktx2 crate's levels, inflated by
             // libzstd (Bevy inflates with ruzstd).
-            let bytes = std::fs::read(&file).unwrap();
-            let reader = ktx2::Reader::new(&bytes[..]).unwrap();
-            let mut want = Vec::new();
-            for l in reader.levels() {
-                want.extend(zstd::bulk::decompress(l.data, l.uncompressed_byte_length as usize).unwrap());
-            }
+            let (header, levels) = ktx2_levels(&file);
+            let want = levels.concat();
             let what = format!("{format} {cube}");
             assert_eq!(m["format"], bevy_format, "{what}");
             assert_eq!(
@@ -336,7 +326,7 @@ fn bevys_ktx2_loader_reads_the_bevy_pair() {
                 (Some(side), Some(side), Some(6)),
                 "{what}"
             );
-            assert_eq!(m["mips"].as_u64(), Some(reader.header().level_count as u64), "{what}");
+            assert_eq!(m["mips"].as_u64(), Some(header.level_count as u64), "{what}");
             // A cube view, data in wgpu's mip-major order, as uploaded.
             assert_eq!(
                 (m["view"].as_str(), m["order"].as_str()),

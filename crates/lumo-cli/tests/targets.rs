@@ -9,7 +9,7 @@
 
 mod common;
 
-use common::{ktx1, lumo, ok, scratch, stderr, write_input};
+use common::{ktx1, ktx2_levels, lumo, ok, scratch, stderr, write_input};
 use lumo_core::bake::sh::Sh9;
 use lumo_core::environment::cube::{texel_dir, CubeMap};
 use lumo_core::glam::Vec3;
@@ -21,25 +21,6 @@ fn rgb9e5(bits: u32) -> Vec3 {
     let e = (bits >> 27) as i32 - 24;
     let m = |s: u32| ((bits >> s) & 0x1FF) as f32 * 2f32.powi(e);
     Vec3::new(m(0), m(9), m(18))
-}
-
-/// Levels of a KTX2 file by the `ktx2` crate, inflated by libzstd where
-/// supercompressed: (header, bytes of each level).
-fn ktx2_levels(path: &Path) -> (ktx2::Header, Vec<Vec<u8>>) {
-    let bytes = std::fs::read(path).unwrap();
-    let r = ktx2::Reader::new(&bytes[..]).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let h = r.header();
-    let levels = r
-        .levels()
-        .map(|l| match h.supercompression_scheme {
-            Some(ktx2::SupercompressionScheme::Zstandard) => {
-                zstd::bulk::decompress(l.data, l.uncompressed_byte_length as usize).unwrap()
-            }
-            None => l.data.to_vec(),
-            other => panic!("unexpected supercompression {other:?}"),
-        })
-        .collect();
-    (h, levels)
 }
 
 fn bake(dir: &Path, args: &[&str]) -> String {

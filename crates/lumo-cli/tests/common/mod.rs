@@ -87,3 +87,22 @@ pub fn ktx1(path: &Path) -> ([u32; 13], Vec<(String, Vec<u8>)>, Vec<Vec<u8>>) {
     assert_eq!(p, b.len(), "trailing bytes");
     (h, kv, levels)
 }
+
+/// Levels of a KTX2 file by the `ktx2` crate, inflated by libzstd where
+/// supercompressed: (header, bytes of each level).
+pub fn ktx2_levels(path: &Path) -> (ktx2::Header, Vec<Vec<u8>>) {
+    let bytes = std::fs::read(path).unwrap();
+    let r = ktx2::Reader::new(&bytes[..]).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let h = r.header();
+    let levels = r
+        .levels()
+        .map(|l| match h.supercompression_scheme {
+            Some(ktx2::SupercompressionScheme::Zstandard) => {
+                zstd::bulk::decompress(l.data, l.uncompressed_byte_length as usize).unwrap()
+            }
+            None => l.data.to_vec(),
+            other => panic!("unexpected supercompression {other:?}"),
+        })
+        .collect();
+    (h, levels)
+}
